@@ -49,6 +49,7 @@ _EXPORTS = {
     "compare_groups": "identify",
     "FitResult": "identify",
     "read_case": "cases", "write_case": "cases",
+    "PlausibilityWarning": "_checks",
 }
 _SUBMODULES = ("presets", "plotting", "cases")
 
