@@ -213,6 +213,9 @@ def simulate_history(
     >>> round(float(difference(1e-3) / difference(5e-4)), 1)
     2.0
     """
+    from ._memory import check_history  # refuse a run that would not fit, before any work
+
+    check_history(t_end, dt, window)
     _check_section(section)
     U = _checks.positive("U", U)
     rho = _checks.positive("rho", rho)

@@ -603,6 +603,9 @@ def simulate(
     >>> r.t.size, bool(abs(r.alpha[-500:]).max() < 0.01)
     (5001, True)
     """
+    from ._memory import check_simulate  # refuse a run that would not fit, before any work
+
+    check_simulate(t_end, dt, method, keep_every=keep_every, window=window)
     if not isinstance(method, str):
         raise ValueError(f"method must be one of 'recursive', 'history'; got {method!r}")
     _checks.choice("method", method, METHODS)
