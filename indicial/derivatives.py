@@ -14,11 +14,26 @@ self-excited forces are then
 
 with ``K = omega B / U = 2 pi / U_red``. The paper's ``H_i*`` (lift positive
 upwards) are the negatives of these; its ``A_i*`` are the same.
+
+With lateral motion ``p`` (positive downwind) and the drag ``D`` (positive downwind) the
+model has 18 derivatives (Scanlan & Jones; Chen, Matsumoto & Kareem):
+
+.. math::
+
+    L += \\tfrac12 \\rho U^2 B [K H_5^* \\dot p/U + K^2 H_6^* p/B], \\quad
+    M += \\tfrac12 \\rho U^2 B^2 [K A_5^* \\dot p/U + K^2 A_6^* p/B],
+
+    D = \\tfrac12 \\rho U^2 B [K P_1^* \\dot p/U + K P_2^* B\\dot\\alpha/U + K^2 P_3^* \\alpha
+        + K^2 P_4^* p/B + K P_5^* \\dot y/U + K^2 P_6^* y/B].
+
+A table that gives only some of them holds zeros for the others and says which were
+given (:attr:`FlutterDerivatives.given`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,6 +41,10 @@ import numpy as np
 from . import _checks
 
 NAMES = ("H1", "H2", "H3", "H4", "A1", "A2", "A3", "A4")
+#: The lateral (drag and lateral-motion) derivatives of the three-component model.
+EXTRA_NAMES = ("H5", "H6", "A5", "A6", "P1", "P2", "P3", "P4", "P5", "P6")
+#: All 18 derivatives, in the order of :meth:`FlutterDerivatives.values_all`.
+ALL_NAMES = NAMES + EXTRA_NAMES
 INTERPOLATIONS = ("pchip", "cubic", "linear")
 
 
@@ -39,6 +58,9 @@ class FlutterDerivatives:
         Reduced velocities ``U / (f B)`` [-], strictly increasing, positive.
     H1, H2, H3, H4, A1, A2, A3, A4 : array_like
         The derivatives at ``U_red`` in Scanlan & Tomko's convention [-].
+    H5, H6, A5, A6, P1, P2, P3, P4, P5, P6 : array_like, optional
+        The lateral derivatives (keywords only; see the module docstring). Those not
+        given are zero, and :attr:`given` does not list them.
     interpolation : {"pchip", "cubic", "linear"}, optional
         How values between grid points are obtained: a shape-preserving piecewise
         cubic Hermite interpolant (default; no overshoot on scattered measured data),
@@ -75,6 +97,18 @@ class FlutterDerivatives:
     A4: np.ndarray
     interpolation: str = "pchip"
     source: str = ""
+    _: dataclasses.KW_ONLY
+    H5: np.ndarray | None = None
+    H6: np.ndarray | None = None
+    A5: np.ndarray | None = None
+    A6: np.ndarray | None = None
+    P1: np.ndarray | None = None
+    P2: np.ndarray | None = None
+    P3: np.ndarray | None = None
+    P4: np.ndarray | None = None
+    P5: np.ndarray | None = None
+    P6: np.ndarray | None = None
+    given: tuple[str, ...] = field(init=False)
     _interpolant: object = field(init=False, repr=False)
 
     def __post_init__(self):
@@ -85,8 +119,13 @@ class FlutterDerivatives:
         if grid.size < 2:
             raise ValueError(f"U_red needs at least 2 points, got {grid.size}")
         object.__setattr__(self, "U_red", grid)
-        for name in NAMES:
-            arr = _checks.finite_array(name, getattr(self, name), ndim=1)
+        given = NAMES + tuple(n for n in EXTRA_NAMES if getattr(self, n) is not None)
+        object.__setattr__(self, "given", given)
+        for name in ALL_NAMES:
+            value = getattr(self, name)
+            if value is None:
+                value = np.zeros(grid.shape)
+            arr = _checks.finite_array(name, value, ndim=1)
             if arr.shape != grid.shape:
                 raise ValueError(
                     f"{name} must have one value per U_red point ({grid.size}), got {arr.size}"
@@ -97,16 +136,36 @@ class FlutterDerivatives:
         object.__setattr__(self, "_interpolant", None)
 
     @classmethod
-    def from_array(cls, U_red, values, **kwargs) -> "FlutterDerivatives":
-        """Build from an ``(8, n)`` array ordered H1-H4, A1-A4."""
+    def from_array(cls, U_red, values, given=None, **kwargs) -> "FlutterDerivatives":
+        """Build from an ``(8, n)`` array ordered H1-H4, A1-A4, or ``(18, n)`` (:data:`ALL_NAMES`).
+
+        With 18 rows, ``given`` (names) says which lateral derivatives were given; the
+        default is those with a nonzero value.
+        """
         values = _checks.real_array("values", values)
-        if values.ndim != 2 or values.shape[0] != 8:
-            raise ValueError(f"values must have shape (8, n), got {values.shape}")
-        return cls(U_red, *values, **kwargs)
+        if values.ndim != 2 or values.shape[0] not in (8, 18):
+            raise ValueError(f"values must have shape (8, n) or (18, n), got {values.shape}")
+        if values.shape[0] == 18:
+            if given is None:
+                given = [n for n, row in zip(EXTRA_NAMES, values[8:]) if np.any(row != 0)]
+            unknown = sorted(set(given) - set(ALL_NAMES))
+            if unknown:
+                raise ValueError(f"given has unknown derivatives {unknown}; valid: {', '.join(ALL_NAMES)}")
+            kwargs.update({n: row for n, row in zip(EXTRA_NAMES, values[8:]) if n in given})
+        return cls(U_red, *values[:8], **kwargs)
 
     def as_array(self) -> np.ndarray:
         """The derivatives as an ``(8, n)`` array ordered H1-H4, A1-A4."""
         return np.vstack([getattr(self, n) for n in NAMES])
+
+    def as_array_all(self) -> np.ndarray:
+        """All 18 derivatives as an ``(18, n)`` array ordered as :data:`ALL_NAMES`."""
+        return np.vstack([getattr(self, n) for n in ALL_NAMES])
+
+    @property
+    def has_lateral(self) -> bool:
+        """Whether any lateral derivative (H5, H6, A5, A6, P1-P6) is nonzero."""
+        return any(np.any(getattr(self, n) != 0) for n in EXTRA_NAMES)
 
     @property
     def U_red_range(self) -> tuple[float, float]:
@@ -119,7 +178,7 @@ class FlutterDerivatives:
     def _build(self):
         from scipy.interpolate import CubicSpline, PchipInterpolator, interp1d
 
-        y = self.as_array().T
+        y = self.as_array_all().T
         # the grid has >= 2 points; CubicSpline's not-a-knot spline is then the line
         # through 2 points, the parabola through 3: "cubic" never falls back to linear
         if self.interpolation == "pchip":
@@ -140,6 +199,13 @@ class FlutterDerivatives:
             If a reduced velocity is not a finite number > 0, or lies outside
             :attr:`U_red_range` and ``extrapolate`` is false.
         """
+        return self.values_all(U_red, extrapolate)[:8]
+
+    def values_all(self, U_red, extrapolate: bool = False) -> np.ndarray:
+        """All 18 derivatives at ``U_red``, shape ``(18,) + shape(U_red)`` (:data:`ALL_NAMES`).
+
+        Raises as :meth:`values`.
+        """
         x = _checks.positive_array("U_red", U_red)
         lo, hi = self.U_red_range
         if not extrapolate:
@@ -155,12 +221,12 @@ class FlutterDerivatives:
     def at(self, U_red, extrapolate: bool = False) -> "FlutterDerivatives":
         """The derivatives interpolated onto another increasing grid ``U_red``."""
         grid = np.atleast_1d(np.asarray(U_red, dtype=float))
-        vals = self.values(grid, extrapolate=extrapolate)
+        vals = self.values_all(grid, extrapolate=extrapolate)
         if grid.size == 1:  # a one-point grid cannot be interpolated again
             grid = np.array([grid[0], np.nextafter(grid[0], np.inf)])
             vals = np.repeat(vals, 2, axis=1)
         return FlutterDerivatives.from_array(
-            grid, vals, interpolation=self.interpolation, source=self.source
+            grid, vals, given=self.given, interpolation=self.interpolation, source=self.source
         )
 
 
@@ -179,7 +245,8 @@ class ExactDerivatives:
     ----------
     function : callable
         ``function(U_red) -> ndarray`` of shape ``(8,) + shape(U_red)``, ordered
-        H1-H4, A1-A4, Scanlan & Tomko's convention.
+        H1-H4, A1-A4, Scanlan & Tomko's convention, or ``(18,) + shape(U_red)``
+        ordered as :data:`ALL_NAMES`.
     source : str, optional
         What the formula is.
     elastic_axis : float, optional
@@ -209,10 +276,22 @@ class ExactDerivatives:
         ``extrapolate`` is accepted for the interface of :class:`FlutterDerivatives`
         and has no effect.
         """
+        return self.values_all(U_red)[:8]
+
+    def values_all(self, U_red, extrapolate: bool = False) -> np.ndarray:
+        """All 18 derivatives at ``U_red`` (:data:`ALL_NAMES`; zeros where the formula has none)."""
         x = _checks.finite_array("U_red", U_red)
         if (x <= 0).any():
             raise ValueError(f"U_red must be > 0, got {_checks.show(x[x <= 0].flat[0])}")
-        return np.asarray(self.function(x), dtype=float)
+        v = np.asarray(self.function(x), dtype=float)
+        if v.shape[0] == 8:
+            v = np.concatenate([v, np.zeros((10,) + v.shape[1:])])
+        return v
+
+    @property
+    def has_lateral(self) -> bool:
+        """Whether the formula has lateral derivatives (probed at U_red = 1, 10, 100)."""
+        return bool(np.any(self.values_all(np.array([1.0, 10.0, 100.0]))[8:] != 0))
 
     def at(self, U_red, interpolation: str = "cubic") -> FlutterDerivatives:
         """Tabulate on an increasing grid ``U_red``, as :class:`FlutterDerivatives`."""
@@ -220,7 +299,7 @@ class ExactDerivatives:
         if grid[0] <= 0:
             raise ValueError(f"U_red must be > 0, got U_red[0] = {_checks.show(grid[0])}")
         return FlutterDerivatives.from_array(
-            grid, self.values(grid), interpolation=interpolation, source=self.source
+            grid, self.values_all(grid), interpolation=interpolation, source=self.source
         )
 
 

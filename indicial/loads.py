@@ -8,12 +8,18 @@ dimensionless inputs to two forces. With ``q = rho U^2 / 2`` and ``s = U t / b``
     \\frac{F_h(s)}{q B^{n_h}} = \\sum_k \\Big[ S_{hk} \\int_0^s \\Phi_{hk}(s-\\sigma)\\,du_k(\\sigma)
         + D_{hk}\\, u_k(s) + E_{hk}\\, \\frac{du_k}{ds}(s) \\Big],
 
-for the forces ``h`` = lift (positive upwards, ``n = 1``) and moment about the elastic
-axis (positive nose-up, ``n = 2``), and the inputs ``k``
+for the forces ``h`` = lift (positive upwards, ``n = 1``), moment about the elastic
+axis (positive nose-up, ``n = 2``) and drag (positive downwind, ``n = 1``: normalised
+by the width ``B`` like the lift), and the inputs ``k``
 
 * ``heave_velocity``: ``w = y'/U`` (heave positive downwards),
 * ``torsion``: ``alpha``,
-* ``torsion_velocity``: ``theta = b alpha'/U``.
+* ``torsion_velocity``: ``theta = b alpha'/U``,
+* ``lateral_velocity``: ``v = p'/U`` (lateral motion ``p`` positive downwind).
+
+With drag and the lateral input the model represents all 18 flutter derivatives
+(P1*-P6*, H1*-H6*, A1*-A6*); a model without them is the 2-DoF model of the paper,
+and its lateral derivatives are zero.
 
 The convolution is a Duhamel (Stieltjes) integral that includes the jump of ``u``
 at ``s = 0``. ``S`` are slopes, ``D`` memoryless (quasi-steady) and ``E``
@@ -31,10 +37,21 @@ from . import _checks
 from .derivatives import FlutterDerivatives
 from .functions import IndicialFunction
 
-FORCES = ("lift", "moment")
-INPUTS = ("heave_velocity", "torsion", "torsion_velocity")
-_FORCE_SYMBOL = {"lift": "L", "moment": "M"}
-_INPUT_SYMBOL = {"heave_velocity": "y", "torsion": "a", "torsion_velocity": "t"}
+FORCES = ("lift", "moment", "drag")
+INPUTS = ("heave_velocity", "torsion", "torsion_velocity", "lateral_velocity")
+_FORCE_SYMBOL = {"lift": "L", "moment": "M", "drag": "D"}
+_INPUT_SYMBOL = {"heave_velocity": "y", "torsion": "a", "torsion_velocity": "t",
+                 "lateral_velocity": "p"}
+#: Power of ``B`` in each force's normalisation ``q B^n``.
+FORCE_POWER = (1, 2, 1)
+#: The component of the deck motion (lateral p, heave y, torsion alpha = 0, 1, 2) that
+#: each force acts on and each input is made of, and the sign that turns the force into
+#: the generalised force on that component (the lift, up, drives the heave, down, with -1).
+FORCE_COMPONENT = (1, 2, 0)
+FORCE_SIGN = (-1.0, 1.0, 1.0)
+INPUT_COMPONENT = (1, 2, 2, 0)
+#: Whether the input is made of the velocity (True) or the displacement of its component.
+INPUT_IS_RATE = (True, False, True, True)
 
 
 def _as_function(name: str, value) -> IndicialFunction:
@@ -71,12 +88,15 @@ class LoadTerm:
 
 def _matrix(name: str, value) -> np.ndarray:
     if value is None:
-        return np.zeros((2, 3))
+        return np.zeros((3, 4))
     arr = _checks.finite_array(name, value)
-    if arr.shape != (2, 3):
+    if arr.shape == (2, 3):  # the 2-DoF model: no drag, no lateral input
+        arr = np.pad(arr, ((0, 1), (0, 1)))
+    if arr.shape != (3, 4):
         raise ValueError(
-            f"{name} must have shape (2, 3) (forces lift, moment x inputs "
-            f"heave_velocity, torsion, torsion_velocity), got {arr.shape}"
+            f"{name} must have shape (3, 4) (forces {', '.join(FORCES)} x inputs "
+            f"{', '.join(INPUTS)}) or (2, 3) (lift, moment x the first three inputs), "
+            f"got {arr.shape}"
         )
     arr = arr.copy()
     arr.setflags(write=False)
@@ -91,13 +111,14 @@ class LoadModel:
     ----------
     terms : sequence of LoadTerm
         The circulatory (memory) entries; several may share a force and input.
-    direct : array_like, shape (2, 3), optional
-        Memoryless coefficients ``D`` on the inputs (rows lift, moment; columns
-        heave_velocity, torsion, torsion_velocity).
-    rate : array_like, shape (2, 3), optional
+    direct : array_like, shape (3, 4) or (2, 3), optional
+        Memoryless coefficients ``D`` on the inputs (rows lift, moment, drag; columns
+        heave_velocity, torsion, torsion_velocity, lateral_velocity). A ``(2, 3)``
+        array is the 2-DoF part (no drag, no lateral input).
+    rate : array_like, shape (3, 4) or (2, 3), optional
         Coefficients ``E`` on the inputs' derivatives in ``s`` (non-circulatory
         added mass, damping): ``dw/ds = b y''/U^2``, ``dalpha/ds = theta``,
-        ``dtheta/ds = b^2 alpha''/U^2``.
+        ``dtheta/ds = b^2 alpha''/U^2``, ``dv/ds = b p''/U^2``.
     name : str, optional
         A label for printing.
     elastic_axis : float, optional
@@ -156,20 +177,47 @@ class LoadModel:
                 used.add(name)
         return tuple(n for n in INPUTS if n in used)
 
+    @property
+    def is_three_component(self) -> bool:
+        """Whether the model has a drag force or a lateral-velocity input."""
+        drag, lateral = FORCES.index("drag"), INPUTS.index("lateral_velocity")
+        if any(t.slope != 0 and (t.force == "drag" or t.input == "lateral_velocity")
+               for t in self.terms):
+            return True
+        return bool(self.direct[drag].any() or self.direct[:, lateral].any()
+                    or self.rate[drag].any() or self.rate[:, lateral].any())
+
     def harmonic(self, k) -> np.ndarray:
         """Complex gains from the inputs to the normalised forces at reduced frequency ``k``.
 
-        Returns ``G`` of shape ``(2, 3) + shape(k)``: for ``u_j = exp(i k s)`` the steady
-        state force is ``F_h / (q B^{n_h}) = G[h, j] exp(i k s)``; ``k = omega b / U``.
+        Returns ``G`` of shape ``(3, 4) + shape(k)`` (:data:`FORCES` x :data:`INPUTS`):
+        for ``u_j = exp(i k s)`` the steady state force is
+        ``F_h / (q B^{n_h}) = G[h, j] exp(i k s)``; ``k = omega b / U``.
         """
         k = np.asarray(k, dtype=float)
-        G = np.zeros((2, 3) + k.shape, dtype=complex)
+        G = np.zeros((3, 4) + k.shape, dtype=complex)
         for t in self.terms:
             h, j = FORCES.index(t.force), INPUTS.index(t.input)
             G[h, j] += t.slope * t.function.transfer(k)
-        shape = (2, 3) + (1,) * k.ndim
+        shape = (3, 4) + (1,) * k.ndim
         G += self.direct.reshape(shape) + self.rate.reshape(shape) * (1j * k)
         return G
+
+    def motion_matrix(self, K) -> np.ndarray:
+        """Complex force coefficients on harmonic lateral, heave and torsion motion.
+
+        For ``(p, y, alpha) = (P, Y, A) exp(i omega t)`` returns ``X`` of shape
+        ``(3, 3) + shape(K)``, rows drag, lift, moment (drag downwind, lift up, moment
+        nose-up, each over ``q B^{n_h}``), columns ``P/B``, ``Y/B``, ``A``;
+        ``K = omega B / U``.
+        """
+        K = np.asarray(K, dtype=float)
+        G = self.harmonic(K / 2)[[2, 0, 1]]  # rows drag, lift, moment
+        X = np.empty((3, 3) + K.shape, dtype=complex)
+        X[:, 0] = G[:, 3] * (1j * K)  # v = p'/U = i K (P/B)
+        X[:, 1] = G[:, 0] * (1j * K)  # w = y'/U = i K (Y/B)
+        X[:, 2] = G[:, 1] + G[:, 2] * (0.5j * K)  # theta = b alpha'/U = i (K/2) A
+        return X
 
     def motion_coefficients(self, K) -> np.ndarray:
         """Complex force coefficients on harmonic heave and torsion.
@@ -179,12 +227,7 @@ class LoadModel:
         ``M/(q B^2) = X[1,0] Y/B + X[1,1] A`` (lift up, moment nose-up), where
         ``K = omega B / U``.
         """
-        K = np.asarray(K, dtype=float)
-        G = self.harmonic(K / 2)
-        X = np.empty((2, 2) + K.shape, dtype=complex)
-        X[:, 0] = G[:, 0] * (1j * K)  # w = y'/U = i K (Y/B)
-        X[:, 1] = G[:, 1] + G[:, 2] * (0.5j * K)  # theta = b alpha'/U = i (K/2) A
-        return X
+        return self.motion_matrix(K)[1:, 1:]
 
     def derivatives(self, U_red) -> FlutterDerivatives:
         """Flutter derivatives of this model (Scanlan & Tomko's convention).
@@ -202,7 +245,8 @@ class LoadModel:
             raise ValueError(f"U_red must be > 0, got U_red[0] = {_checks.show(grid[0])}")
         return FlutterDerivatives.from_array(
             grid,
-            self.derivative_values(grid),
+            self.derivative_values_all(grid) if self.is_three_component
+            else self.derivative_values(grid),
             interpolation="cubic",
             source=f"indicial load model {self.name}".strip(),
         )
@@ -218,22 +262,27 @@ class LoadModel:
         ValueError
             If a ``U_red`` is not a finite number > 0.
         """
+        return self.derivative_values_all(U_red)[:8]
+
+    def derivative_values_all(self, U_red) -> np.ndarray:
+        """All 18 flutter derivatives at any ``U_red > 0``, shape ``(18,) + shape(U_red)``.
+
+        Ordered as :data:`indicial.derivatives.ALL_NAMES` (H1-H4, A1-A4, H5, H6, A5, A6,
+        P1-P6), Scanlan & Tomko's convention; the lateral ones are zero for a model
+        without drag and lateral input.
+        """
         U_red = _checks.positive_array("U_red", U_red)
         K = 2 * np.pi / U_red
-        X = self.motion_coefficients(K)
-        K2 = K**2
-        # Scanlan's lift is down, -X[0,0] = K^2 (H4 + i H1) and -X[0,1] = K^2 (H3 + i H2)
-        # with X the lift up; the moments carry no sign change.
+        X = self.motion_matrix(K) / K**2
+        # Scanlan's lift is down: -X[lift, y] = H4 + i H1, -X[lift, alpha] = H3 + i H2,
+        # -X[lift, p] = H6 + i H5; drag and moment carry no sign change.
+        D, L, M = X[0], -X[1], X[2]
         return np.stack(
             [
-                -X[0, 0].imag / K2,
-                -X[0, 1].imag / K2,
-                -X[0, 1].real / K2,
-                -X[0, 0].real / K2,
-                X[1, 0].imag / K2,
-                X[1, 1].imag / K2,
-                X[1, 1].real / K2,
-                X[1, 0].real / K2,
+                L[1].imag, L[2].imag, L[2].real, L[1].real,
+                M[1].imag, M[2].imag, M[2].real, M[1].real,
+                L[0].imag, L[0].real, M[0].imag, M[0].real,
+                D[0].imag, D[2].imag, D[2].real, D[0].real, D[1].imag, D[1].real,
             ]
         )
 

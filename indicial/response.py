@@ -36,8 +36,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _checks
-from .section import Section
 from .statespace import assemble
+from .structure import ModalStructure, as_structure
 
 METHODS = ("recursive", "history")
 HOLDS = ("zoh", "foh")
@@ -50,40 +50,74 @@ CHUNK = 1 << 16
 
 @dataclass(frozen=True, eq=False)
 class Response:
-    """A time history of the section's motion and self-excited forces.
+    """A time history of the structure's motion and self-excited forces.
 
     Attributes
     ----------
     t : ndarray, shape (n,)
         Time [s].
-    y, alpha : ndarray, shape (n,)
-        Heave (positive downwards) [m] and torsion (nose-up) [rad].
-    ydot, alphadot : ndarray, shape (n,)
-        Their rates [m/s, rad/s].
-    lift, moment : ndarray, shape (n,)
-        Self-excited lift (positive upwards) [N/m] and moment (nose-up) [N m/m] per
-        unit length.
+    q, qdot : ndarray, shape (N, n)
+        Generalised coordinates and their rates, one row per coordinate (named in
+        ``coordinates``): on a :class:`~indicial.Section` heave ``y`` (positive
+        downwards) [m] and torsion ``alpha`` (nose-up) [rad].
+    forces : ndarray, shape (N, n)
+        Self-excited forces (named in ``force_names``): on a section the lift (positive
+        upwards) [N/m] and moment (nose-up) [N m/m] per unit length; on a modal
+        structure the generalised forces [N for unit modal coordinates].
     U : float
         Wind speed [m/s].
     method : str
         ``"recursive"`` or ``"history"`` (with the integrator, e.g. ``"history/rk4"``).
     dt : float
         Spacing of the samples in ``t`` [s] (the step times ``keep_every``).
+    coordinates, force_names : tuple of str
+        Row names of ``q`` and ``forces``.
+
+    The named rows are also attributes: ``r.y``, ``r.alpha``, ``r.ydot``,
+    ``r.alphadot``, ``r.lift``, ``r.moment`` on a section (and ``r.p``, ``r.drag`` on a
+    3-DoF section), ``r.coordinate("q3")`` in general.
     """
 
     t: np.ndarray
-    y: np.ndarray
-    alpha: np.ndarray
-    ydot: np.ndarray
-    alphadot: np.ndarray
-    lift: np.ndarray
-    moment: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    forces: np.ndarray
     U: float
     method: str
     dt: float
+    coordinates: tuple[str, ...] = ("y", "alpha")
+    force_names: tuple[str, ...] = ("L_se", "M_se")
 
     def __len__(self) -> int:
         return self.t.size
+
+    def coordinate(self, name: str) -> np.ndarray:
+        """The record of coordinate ``name`` (or its rate, ``name + "dot"``)."""
+        if name in self.coordinates:
+            return self.q[self.coordinates.index(name)]
+        if name.endswith("dot") and name[:-3] in self.coordinates:
+            return self.qdot[self.coordinates.index(name[:-3])]
+        raise ValueError(
+            f"no coordinate {name!r} in this response; it has {', '.join(self.coordinates)}"
+        )
+
+    def force(self, name: str) -> np.ndarray:
+        """The record of self-excited force ``name`` (e.g. ``"L_se"``)."""
+        if name not in self.force_names:
+            raise ValueError(f"no force {name!r} in this response; it has {', '.join(self.force_names)}")
+        return self.forces[self.force_names.index(name)]
+
+    def __getattr__(self, name):
+        # y, alpha, p and their rates; lift, moment, drag (sections only)
+        alias = {"lift": "L_se", "moment": "M_se", "drag": "D_se"}
+        if name.startswith("_"):
+            raise AttributeError(name)
+        try:
+            if name in alias:
+                return self.force(alias[name])
+            return self.coordinate(name)
+        except ValueError as err:
+            raise AttributeError(str(err)) from None
 
     def plot(self, axes=None, **kwargs):
         """Plot the motion and forces (see :func:`indicial.plotting.plot_response`)."""
@@ -95,10 +129,9 @@ class Response:
 # --------------------------------------------------------------------------- checks
 
 
-def _check_section(section) -> Section:
-    if not isinstance(section, Section):
-        raise ValueError(f"section must be a Section, got {type(section).__name__}")
-    return section
+def _check_section(structure) -> ModalStructure:
+    """The structure as a :class:`~indicial.structure.ModalStructure` (raises if it is none)."""
+    return as_structure(structure)
 
 
 def time_grid(t_end, dt) -> tuple[float, float, int]:
@@ -127,19 +160,25 @@ def time_grid(t_end, dt) -> tuple[float, float, int]:
     return t_end, dt, n_steps
 
 
-def initial_state(x0) -> np.ndarray:
-    """Check ``x0 = (y0, alpha0, ydot0, alphadot0)`` and return it as an array."""
+def initial_state(x0, structure=None) -> np.ndarray:
+    """Check ``x0 = (q0, qdot0)`` (a section: ``(y0, alpha0, ydot0, alphadot0)``).
+
+    ``None`` is the structure at rest.
+    """
+    st = None if structure is None else as_structure(structure)
+    N = 2 if st is None else st.n_coordinates
+    if x0 is None:
+        return np.zeros(2 * N)
     arr = _checks.finite_array("x0", x0)
-    if arr.shape != (4,):
-        raise ValueError(
-            f"x0 must have 4 entries (y0 [m], alpha0 [rad], ydot0 [m/s], alphadot0 [rad/s]), "
-            f"got shape {arr.shape}"
-        )
+    if arr.shape != (2 * N,):
+        names = ("y0", "alpha0") if st is None else tuple(f"{c}0" for c in st.coordinates)
+        listed = ", ".join(names + tuple(f"{n[:-1]}dot0" for n in names))
+        raise ValueError(f"x0 must have {2 * N} entries ({listed}), got shape {arr.shape}")
     return arr
 
 
-def check_forces(forces, n_samples: int):
-    """Check the shape ``(2, n_samples)`` of external forces; ``None`` stays ``None``.
+def check_forces(forces, n_samples: int, structure=None):
+    """Check the shape ``(N, n_samples)`` of external forces; ``None`` stays ``None``.
 
     An ``np.memmap`` is returned as is (checked chunk by chunk later), so that very
     long records need not be loaded.
@@ -150,9 +189,13 @@ def check_forces(forces, n_samples: int):
         arr = forces
     else:
         arr = _checks.finite_array("forces", forces)
-    if arr.shape != (2, n_samples):
+    st = None if structure is None else as_structure(structure)
+    N = 2 if st is None else st.n_coordinates
+    if arr.shape != (N, n_samples):
+        what = "L_ext and M_ext" if st is None or st.force_names == ("L_se", "M_se") else \
+            "one row per generalised coordinate"
         raise ValueError(
-            f"forces must have shape (2, {n_samples}) (L_ext and M_ext on the time grid "
+            f"forces must have shape ({N}, {n_samples}) ({what} on the time grid "
             f"t = 0, dt, ..., of {n_samples} samples), got {arr.shape}"
         )
     if not isinstance(arr, np.memmap) and not np.isfinite(arr).all():
@@ -176,7 +219,7 @@ class Discrete:
     """The exactly discretised system ``x[n+1] = Phi x[n] + Gamma u[n]``.
 
     ``u[n] = f[n]`` for ``hold="zoh"`` and ``u[n] = (f[n], f[n+1])`` for ``hold="foh"``;
-    outputs ``(y, alpha, L_se, M_se) = C x + D f``.
+    outputs ``(q, forces) = C x + D f`` (a section: ``(y, alpha, L_se, M_se)``).
     """
 
     Phi: np.ndarray
@@ -185,15 +228,22 @@ class Discrete:
     D: np.ndarray
     dt: float
     hold: str
+    coordinates: tuple[str, ...] = ("y", "alpha")
+    force_names: tuple[str, ...] = ("L_se", "M_se")
+
+    @property
+    def n_coordinates(self) -> int:
+        """Number of generalised coordinates ``N``."""
+        return len(self.coordinates)
 
 
-def discretise(section: Section, model, U: float, rho: float, dt: float,
+def discretise(structure, model, U: float, rho: float, dt: float,
                hold: str = "foh") -> Discrete:
     """Exact discretisation of the state-space model over a step ``dt``.
 
     Parameters
     ----------
-    section : Section
+    structure : Section, Section3 or ModalStructure
     model : IndicialModel or LoadModel
         Any load model with ``as_load_model()``.
     U : float
@@ -224,11 +274,11 @@ def discretise(section: Section, model, U: float, rho: float, dt: float,
     """
     from scipy.linalg import expm
 
-    _check_section(section)
+    st = _check_section(structure)
     U = _checks.positive("U", U)
     dt = _checks.positive("dt", dt)
     _checks.choice("hold", hold, HOLDS)
-    asm = assemble(section, model, rho)
+    asm = assemble(st, model, rho)
     A, B = asm.A(U), asm.B
     n, m = B.shape
     if hold == "zoh":
@@ -248,7 +298,8 @@ def discretise(section: Section, model, U: float, rho: float, dt: float,
         Phi = E[:n, :n]
         G0, G1 = E[:n, n:n + m], E[:n, n + m:]
         Gamma = np.hstack([G0 - G1, G1])
-    return Discrete(Phi.copy(), Gamma.copy(), asm.C(U), asm.D.copy(), dt, hold)
+    return Discrete(Phi.copy(), Gamma.copy(), asm.C(U), asm.D.copy(), dt, hold,
+                    st.coordinates, st.force_names)
 
 
 # --------------------------------------------------------------------------- the recurrence
@@ -408,13 +459,13 @@ def propagate_outputs(Phi: np.ndarray, x0: np.ndarray, steps: int, rows: np.ndar
 
 
 def stream(
-    section: Section,
+    structure,
     model,
     U: float,
     rho: float,
     t_end: float,
     dt: float,
-    x0: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
+    x0: Sequence[float] | None = None,
     forces=None,
     *,
     hold: str = "foh",
@@ -451,27 +502,28 @@ def stream(
     >>> round(float(peak), 4)
     0.01
     """
-    _check_section(section)
+    st = _check_section(structure)
     t_end, dt, n_steps = time_grid(t_end, dt)
-    x = initial_state(x0)
-    f = check_forces(forces, n_steps + 1)
+    x = initial_state(x0, st)
+    f = check_forces(forces, n_steps + 1, st)
     keep = _check_keep_every(keep_every)
     chunk = _check_chunk(chunk)
-    disc = discretise(section, model, U, rho, dt, hold)
+    disc = discretise(st, model, U, rho, dt, hold)
     return _stream(disc, float(U), n_steps, x, f, keep, chunk)
 
 
 def _stream(disc: Discrete, U: float, n_steps: int, x0: np.ndarray, f, keep: int,
             chunk: int) -> Iterator[Response]:
     n = disc.Phi.shape[0]
+    N = disc.n_coordinates
     state = np.zeros(n)
-    state[:4] = x0
+    state[:2 * N] = x0
     dt = disc.dt
     C, D = disc.C, disc.D
-    # Recorded outputs: the four structural states and the two self-excited forces.
-    rows = np.zeros((6, n))
-    rows[:4, :4] = np.eye(4)
-    rows[4:] = C[2:4]
+    # Recorded outputs: the structural states (q, q') and the self-excited forces.
+    rows = np.zeros((3 * N, n))
+    rows[:2 * N, :2 * N] = np.eye(2 * N)
+    rows[2 * N:] = C[N:]
     # Chunks hold a multiple of keep_every steps so that kept samples line up.
     chunk = max(keep, (chunk // keep) * keep)
     start = 0
@@ -502,10 +554,11 @@ def _stream(disc: Discrete, U: float, n_steps: int, x0: np.ndarray, f, keep: int
         elif f is not None:
             fk = fc[:, :count]
         if f is not None:
-            Y[:, 4:] += fk.T @ D[2:4].T
+            Y[:, 2 * N:] += fk.T @ D[N:].T
+        Y = Y.T
         yield Response(
-            t=idx * dt, y=Y[:, 0], alpha=Y[:, 1], ydot=Y[:, 2], alphadot=Y[:, 3],
-            lift=Y[:, 4], moment=Y[:, 5], U=U, method="recursive", dt=dt * keep,
+            t=idx * dt, q=Y[:N], qdot=Y[N:2 * N], forces=Y[2 * N:], U=U, method="recursive",
+            dt=dt * keep, coordinates=disc.coordinates, force_names=disc.force_names,
         )
         start = stop
 
@@ -518,19 +571,20 @@ def concatenate(pieces: Sequence[Response]) -> Response:
     first = pieces[0]
     if len(pieces) == 1:
         return first
-    cat = {name: np.concatenate([getattr(p, name) for p in pieces])
-           for name in ("t", "y", "alpha", "ydot", "alphadot", "lift", "moment")}
-    return Response(**cat, U=first.U, method=first.method, dt=first.dt)
+    cat = {name: np.concatenate([getattr(p, name) for p in pieces], axis=-1)
+           for name in ("t", "q", "qdot", "forces")}
+    return Response(**cat, U=first.U, method=first.method, dt=first.dt,
+                    coordinates=first.coordinates, force_names=first.force_names)
 
 
 def simulate(
-    section: Section,
+    structure,
     model,
     U: float,
     rho: float,
     t_end: float,
     dt: float,
-    x0: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
+    x0: Sequence[float] | None = None,
     method: str = "recursive",
     forces=None,
     *,
@@ -540,12 +594,13 @@ def simulate(
     beta: float | None = None,
     window: float | None = None,
 ) -> Response:
-    """Response of the section released at ``t = 0`` (aerodynamic states at rest).
+    """Response of the structure released at ``t = 0`` (aerodynamic states at rest).
 
     Parameters
     ----------
-    section : Section
-        Structural properties (a coupled mass matrix is taken into account).
+    structure : Section, Section3 or ModalStructure
+        Structural properties (a coupled mass matrix is taken into account); a section
+        is the one-strip case of a modal structure.
     model : IndicialModel or LoadModel
         The self-excited load model, anything with ``as_load_model()``.
     U : float
@@ -556,16 +611,18 @@ def simulate(
         Duration [s]; the grid is ``t = k dt``, ``k = 0 .. floor(t_end/dt)``.
     dt : float
         Time step [s], ``0 < dt <= t_end``.
-    x0 : sequence of 4 floats, optional
-        ``(y0 [m], alpha0 [rad], ydot0 [m/s], alphadot0 [rad/s])``; default at rest.
+    x0 : sequence of 2N floats, optional
+        ``(q0, qdot0)``: on a section ``(y0 [m], alpha0 [rad], ydot0 [m/s], alphadot0
+        [rad/s])``; default at rest.
     method : {"recursive", "history"}
         ``"recursive"``: the state-space model stepped exactly. ``"history"``: the
         paper's full-history convolution solver (:func:`indicial.history.simulate_history`),
         cost O(n^2).
-    forces : array_like, shape (2, n), optional
-        External lift (positive upwards) [N/m] and moment (nose-up) [N m/m] per unit
-        length at the ``n`` samples of the grid, as the inputs of
-        :func:`indicial.state_space`.
+    forces : array_like, shape (N, n), optional
+        External forces at the ``n`` samples of the grid, the inputs of
+        :func:`indicial.state_space`: on a section lift (positive upwards) [N/m] and
+        moment (nose-up) [N m/m] per unit length; on a modal structure generalised
+        forces.
     hold : {"foh", "zoh"}, optional
         Recursive method: forces interpolated linearly over a step, or held.
     keep_every : int, optional
@@ -618,7 +675,7 @@ def simulate(
         from .history import simulate_history
 
         return simulate_history(
-            section, model, U, rho, t_end, dt, x0, forces,
+            structure, model, U, rho, t_end, dt, x0, forces,
             integrator="rk4" if integrator is None else integrator,
             beta=beta, window=window,
         )
@@ -629,5 +686,5 @@ def simulate(
             f"{', '.join(extra)} apply to method='history' only; got {extra} with "
             f"method='recursive'"
         )
-    return concatenate(stream(section, model, U, rho, t_end, dt, x0, forces,
+    return concatenate(stream(structure, model, U, rho, t_end, dt, x0, forces,
                               hold=hold, keep_every=keep_every))

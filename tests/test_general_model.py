@@ -109,7 +109,7 @@ def _random_model(rng):
     """Terms on all three inputs for both forces, random direct and rate matrices."""
     terms = []
     for force in ("lift", "moment"):
-        for inp in INPUTS:
+        for inp in INPUTS[:3]:  # the 2-DoF inputs
             n = int(rng.integers(1, 3))
             fn = IndicialFunction(
                 [(rng.uniform(-1, 1), rng.uniform(0.05, 3.0)) for _ in range(n)],

@@ -271,7 +271,7 @@ S, M = presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL
     (dict(U=0.0), "U must be > 0"),
 ])
 def test_bad_input_names_the_parameter(kwargs, match):
-    args = dict(section=S, model=M, U=10.0, rho=RHO, t_end=1.0, dt=1e-3)
+    args = dict(structure=S, model=M, U=10.0, rho=RHO, t_end=1.0, dt=1e-3)
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
         simulate(**args)
@@ -285,7 +285,7 @@ def test_bad_chunk_and_model():
             stream(S, M, 10.0, RHO, 1.0, 1e-3, chunk=bad)
     with pytest.raises(ValueError, match="model must be an IndicialModel or a LoadModel"):
         simulate(S, "flat plate", 10.0, RHO, 1.0, 1e-3)
-    with pytest.raises(ValueError, match="section must be a Section"):
+    with pytest.raises(ValueError, match="structure must be a Section"):
         simulate(None, M, 10.0, RHO, 1.0, 1e-3)
 
 

@@ -146,7 +146,7 @@ def test_bad_input(kwargs, match):
 def test_not_a_model():
     with pytest.raises(ValueError, match="model must be"):
         state_space(presets.STREAMLINED_SECTION, "Tables 2-3", U=10.0, rho=RHO)
-    with pytest.raises(ValueError, match="section must be a Section"):
+    with pytest.raises(ValueError, match="structure must be a Section"):
         state_space({"m": 1}, presets.STREAMLINED_MODEL, U=10.0, rho=RHO)
 
 
