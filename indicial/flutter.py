@@ -1,13 +1,21 @@
 """Flutter onset: from the eigenvalues of the state-space model, and by p-k iteration.
 
-:func:`flutter_onset` finds the lowest wind speed at which an eigenvalue of
-``A(U)`` (:mod:`indicial.statespace`) crosses into the right half plane: a sweep
-brackets the first sign change of ``max Re(eig A(U))`` and Brent's method refines it.
+Both work on any structure (a :class:`~indicial.Section`, a
+:class:`~indicial.structure.Section3` or a :class:`~indicial.structure.ModalStructure`):
 
-:func:`eigen_flutter` is the classical frequency-domain analysis the paper used for
-rows (a) and (b) of its Tables 4 and 10: for each wind speed and each branch the
-2-DoF equations with the flutter derivatives at the current reduced frequency are
-solved as an eigenvalue problem, iterating on the frequency (p-k).
+* :func:`flutter_onset` finds the lowest wind speed at which an eigenvalue of ``A(U)``
+  (:mod:`indicial.statespace`) crosses into the right half plane: a sweep over all
+  eigenvalues (an untracked root scan) brackets the first wind speed where the least
+  damped one has a negative damping ratio, and Brent's method refines it.
+* :func:`eigen_flutter` is the classical multimode p-k analysis (the paper's rows (a)
+  and (b) of Tables 4 and 10 on a section): for each wind speed and each branch the
+  equations with the flutter derivatives at the branch's own reduced frequency are
+  solved as an eigenvalue problem, iterating on that frequency.
+
+Branches are named after the still-air modes they start from and are followed by
+their eigenvectors (modal assurance criterion, with a linear prediction of the
+eigenvalue), assigned jointly so that two branches never take the same root; a branch
+that cannot be followed ends (NaN) rather than copying another.
 """
 
 from __future__ import annotations
@@ -19,9 +27,10 @@ import numpy as np
 from . import _checks
 from .derivatives import ExactDerivatives, FlutterDerivatives
 from .loads import as_load_model
-from .section import Section
 from .statespace import assemble
+from .structure import ModalStructure, as_structure
 
+#: Branch names of a 2-DoF section (a structure names its own: ``structure.branches``).
 BRANCHES = ("heave", "torsion")
 
 
@@ -33,14 +42,14 @@ class FlutterSweep:
     ----------
     U : ndarray, shape (n,)
         Wind speeds [m/s].
-    frequency : ndarray, shape (2, n)
-        Damped frequency ``|Im p| / (2 pi)`` of the heave and torsion branches [Hz]
-        (NaN where a branch could not be computed).
-    damping : ndarray, shape (2, n)
+    frequency : ndarray, shape (N, n)
+        Damped frequency ``|Im p| / (2 pi)`` of each branch [Hz] (NaN where a branch
+        could not be computed or followed).
+    damping : ndarray, shape (N, n)
         Damping ratio ``-Re p / |p|`` [-]; negative means growing.
     branches : tuple of str
-        Branch names, ``("heave", "torsion")``: each branch is named after the mode
-        it starts from in still air.
+        Branch names (a section's ``("heave", "torsion")``; a bridge's mode names):
+        each branch is named after the still-air mode it starts from.
     """
 
     U: np.ndarray
@@ -73,11 +82,12 @@ class FlutterResult:
     kind : {"flutter", "divergence"} or None
         A complex pair crossing (flutter) or a real eigenvalue crossing (divergence).
     branch : str or None
-        The branch that goes unstable (``"heave"`` or ``"torsion"``).
+        The branch that goes unstable (a section's ``"heave"`` or ``"torsion"``, a
+        bridge's mode name); ``None`` for a divergence or a root no branch follows.
     heave_torsion_ratio : float or None
-        ``|y / alpha|`` of the critical mode [m/rad].
+        ``|y / alpha|`` of the critical mode [m/rad] (sections; ``None`` otherwise).
     phase : float or None
-        Phase of heave relative to torsion in the critical mode [deg].
+        Phase of heave relative to torsion in the critical mode [deg] (sections).
     eigenvalue : complex or None
         The critical eigenvalue [1/s] (real part ~ 0).
     method : str
@@ -88,6 +98,9 @@ class FlutterResult:
         The sweep the onset was bracketed on.
     message : str
         A sentence on what was found, or why nothing was.
+    participation : tuple of float or None
+        Share of each still-air mode (coordinate) in the critical mode, ``|q_j|^2 M_jj``
+        normalised to sum 1, in the order of ``sweep.branches``.
     """
 
     found: bool
@@ -103,6 +116,13 @@ class FlutterResult:
     U_range: tuple[float, float]
     sweep: FlutterSweep
     message: str
+    participation: tuple[float, ...] | None = None
+
+    def __repr__(self) -> str:
+        if not self.found:
+            return f"FlutterResult(method={self.method!r}, found=False, message={self.message!r})"
+        return (f"FlutterResult(method={self.method!r}, kind={self.kind!r}, U={self.U:.6g}, "
+                f"f={self.f:.6g}, branch={self.branch!r})")
 
     def plot(self, axes=None, **kwargs):
         """The sweep with the onset marked (see :func:`indicial.plotting.plot_flutter`)."""
@@ -111,79 +131,92 @@ class FlutterResult:
         return plot_flutter(self, axes=axes, **kwargs)
 
 
-def _default_U_max(section: Section) -> float:
-    return 30.0 * max(section.f_heave, section.f_torsion) * section.B
+def _default_U_max(structure) -> float:
+    st = as_structure(structure)
+    f = np.abs(st.still_air()[0].imag) / (2 * np.pi)
+    return 30.0 * float(f.max()) * st.B
 
 
-def _structural_branches(section: Section):
-    """Still-air eigenvalues (Im > 0) ordered as (heave, torsion) by their dominant DoF."""
-    M, C, K = section.mass_matrix, section.damping_matrix, section.stiffness_matrix
-    Minv = np.linalg.inv(M)
-    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-Minv @ K, -Minv @ C]])
-    lam, vec = np.linalg.eig(A)
-    up = np.flatnonzero(lam.imag > 0)
-    if up.size != 2:  # overdamped structure: fall back on the two slowest eigenvalues
-        up = np.argsort(np.abs(lam))[:2]
-    heaviness = np.abs(vec[0, up]) / section.b - np.abs(vec[1, up])
-    order = up[np.argsort(-heaviness)]
-    return lam[order], vec[:, order]
-
-
-def _mode(vec) -> tuple[float, float]:
-    y, a = vec[0], vec[1]
+def _mode(st: ModalStructure, vec):
+    """(|y/alpha|, phase) of a section's mode, or (None, None) for other structures."""
+    if "y" not in st.coordinates or "alpha" not in st.coordinates:
+        return None, None
+    y, a = vec[st.coordinates.index("y")], vec[st.coordinates.index("alpha")]
     if abs(a) == 0:
         return float("inf"), 0.0
     r = y / a
     return float(abs(r)), float(np.degrees(np.angle(r)))
 
 
-def _check_U_max(section: Section, U_max) -> float:
-    return _default_U_max(section) if U_max is None else _checks.positive("U_max", U_max)
+def _participation(st: ModalStructure, q) -> tuple[float, ...]:
+    e = np.abs(q) ** 2 * np.diag(st.mass)
+    total = e.sum()
+    return tuple(float(v) for v in (e / total if total > 0 else e))
+
+
+def _check_U_max(structure, U_max) -> float:
+    return _default_U_max(structure) if U_max is None else _checks.positive("U_max", U_max)
 
 
 def _n_grid(n_grid) -> int:
     return _checks.integer("n_grid", n_grid, minimum=3)
 
 
-#: Growth rates below this fraction of the largest |eigenvalue| count as round-off:
-#: an undamped section in still air is neutral, not unstable.
-_NOISE = 1e-10
+#: A mode counts as growing when its damping ratio is below minus this: round-off on
+#: an undamped structure in still air gives |zeta| ~ 1e-15, not a real instability.
+_NOISE = 1e-9
+
+
+def _growth(lam) -> float:
+    """``max(-zeta) - _NOISE`` over the eigenvalues (positive: something grows)."""
+    mag = np.abs(lam)
+    ratio = np.where(mag > 0, lam.real / np.where(mag > 0, mag, 1.0), 0.0)
+    return float(ratio.max()) - _NOISE
 
 
 def flutter_onset(
-    section: Section,
+    structure,
     model,
     rho: float,
     U_max: float | None = None,
     *,
     n_grid: int = 100,
     rtol: float = 1e-6,
+    track: bool = True,
 ) -> FlutterResult:
     """Lowest wind speed at which the state-space model becomes unstable.
 
     Parameters
     ----------
-    section : Section
+    structure : Section, Section3 or ModalStructure
     model : IndicialModel or LoadModel
     rho : float
         Air density [kg/m^3].
     U_max : float, optional
-        Upper end of the search [m/s]; default ``30 max(f_heave, f_torsion) B``.
+        Upper end of the search [m/s]; default 30 times the highest still-air
+        frequency times ``B``.
     n_grid : int, optional
         Number of wind speeds of the bracketing sweep over ``(0, U_max]``. An
         instability that appears and vanishes again within one grid step is missed.
     rtol : float, optional
-        Relative tolerance on the critical wind speed.
+        Relative tolerance on the critical wind speed (relative to the onset itself).
+    track : bool, optional
+        Follow every branch over the sweep by its eigenvectors (``result.sweep``);
+        without it the sweep holds only the wind speeds and the onset costs
+        eigenvalues alone (faster on large systems).
 
     Returns
     -------
     FlutterResult
-        ``found`` is false when no eigenvalue crosses below ``U_max``.
+        ``found`` is false when no eigenvalue crosses below ``U_max``. A real root
+        crossing zero is ``kind="divergence"`` with ``branch=None``.
 
     Raises
     ------
     ValueError
-        On invalid section, model, ``rho``, ``U_max``, ``n_grid`` or ``rtol``.
+        On invalid structure, model, ``rho``, ``U_max``, ``n_grid`` or ``rtol``; or
+        flutter derivatives given instead of a load model (use :func:`eigen_flutter`,
+        or fit a model with :func:`~indicial.fit_indicial`).
 
     References
     ----------
@@ -197,110 +230,184 @@ def flutter_onset(
 
     >>> from indicial import flutter_onset, presets
     >>> r = flutter_onset(presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL, rho=1.25)
-    >>> r.kind, round(r.U, 2), round(r.f, 2)
-    ('flutter', 15.25, 7.34)
+    >>> r.kind, round(r.U, 2), round(r.f, 2), r.branch
+    ('flutter', 15.25, 7.34, 'torsion')
     """
     from scipy.optimize import brentq
 
-    asm = assemble(section, model, rho)
-    U_max = _check_U_max(section, U_max)
+    if isinstance(model, (FlutterDerivatives, ExactDerivatives)):
+        raise ValueError(
+            "flutter_onset needs a load model (IndicialModel, LoadModel), got flutter "
+            "derivatives: use eigen_flutter for a p-k analysis of the derivatives, or "
+            "fit_indicial to identify a load model from them"
+        )
+    st = as_structure(structure)
+    asm = assemble(st, model, rho)
+    U_max = _check_U_max(st, U_max)
     n_grid = _n_grid(n_grid)
     rtol = _checks.in_range("rtol", rtol, 1e-12, 0.1)
+    if not isinstance(track, bool):
+        raise ValueError(f"track must be True or False, got {track!r}")
+    with np.errstate(over="raise", invalid="raise"):
+        try:
+            A_top = asm.A(U_max)
+        except FloatingPointError:
+            A_top = np.array([np.inf])
+    if not np.isfinite(A_top).all():
+        raise ValueError(
+            f"A(U) overflows at U_max = {U_max:g} m/s (rho = {rho:g}); choose a U_max "
+            f"within the physical range of the structure"
+        )
 
     U = np.linspace(U_max / n_grid, U_max, n_grid)
     A0, A1, A2 = asm.A0, asm.A1, asm.A2
     eigvals = np.linalg.eigvals
-    lams = eigvals(A0 + U[:, None, None] * A1 + (U * U)[:, None, None] * A2)  # batched
-    growth = lams.real.max(axis=1) - _NOISE * np.abs(lams).max(axis=1)
+    stack = A0 + U[:, None, None] * A1 + (U * U)[:, None, None] * A2
+    if track:
+        lams, vecs = np.linalg.eig(stack)
+        sweep, tracks = _track_state_space(st, U, lams, vecs)
+    else:
+        lams = eigvals(stack)
+        sweep = FlutterSweep(U=U, frequency=np.full((st.n_coordinates, U.size), np.nan),
+                             damping=np.full((st.n_coordinates, U.size), np.nan),
+                             branches=st.branches)
+    growth = np.array([_growth(row) for row in lams])
 
     def g(u):
-        lam = eigvals(A0 + u * A1 + (u * u) * A2)
-        return lam.real.max() - _NOISE * np.abs(lam).max()
+        return _growth(eigvals(asm.A(u)))
 
-    sweep, tracks = _track(section, U, lams)
+    def nothing(message):
+        return FlutterResult(False, None, None, None, None, None, None, None, None,
+                             "state-space", (0.0, U_max), sweep, message)
+
     crossing = np.flatnonzero(growth > 0)
     if crossing.size == 0:
-        return FlutterResult(
-            False, None, None, None, None, None, None, None, None, "state-space",
-            (0.0, U_max), sweep,
-            f"no eigenvalue crosses into the right half plane for U <= {U_max:g} m/s",
-        )
+        return nothing(f"no eigenvalue crosses into the right half plane for U <= {U_max:g} m/s")
     i = int(crossing[0])
     lo = U[i - 1] if i > 0 else 0.0
-    if i == 0 and g(1e-9 * U[0]) > 0:
-        return FlutterResult(
-            False, None, None, None, None, None, None, None, None, "state-space",
-            (0.0, U_max), sweep,
-            "the section is unstable already in still air (negative damping?)",
+    if i == 0:
+        # refine the bracket downwards: the onset may lie far below the first grid point
+        lo = 0.0
+        u = U[0]
+        while u > 1e-12 * U[0]:
+            u_next = u / 8
+            if g(u_next) <= 0:
+                lo = u_next
+                break
+            u = u_next
+        else:
+            return nothing("the structure is unstable already in still air (negative damping?)")
+        hi = u
+    else:
+        hi = U[i]
+    Uc = brentq(g, lo, hi, xtol=1e-300, rtol=max(rtol * 1e-2, 4 * np.finfo(float).eps))
+    # consistency of the root with the sweep: stable just below, unstable just above
+    if not (g(Uc * (1 - rtol)) <= 0 < g(Uc * (1 + rtol))):
+        raise RuntimeError(  # pragma: no cover - a guard, not a branch
+            f"flutter_onset: the refined onset {Uc:.6g} m/s does not separate stable from "
+            f"unstable; please report this case"
         )
-    Uc = brentq(g, max(lo, 1e-9 * U[0]), U[i], xtol=rtol * U[i] * 1e-2, rtol=rtol * 1e-2)
-    # The critical eigenvalue is the one that is unstable just above the onset (at the
-    # onset itself a neutral, undamped mode could tie with it).
-    above = eigvals(asm.A(Uc * (1 + 10 * rtol)))
-    up = above[np.argmax(above.real)]
+    above = asm.A(Uc * (1 + rtol))
+    lam_a = eigvals(above)
+    mag = np.abs(lam_a)
+    up = lam_a[np.argmax(lam_a.real / np.where(mag > 0, mag, 1.0))]
     lam, vec = np.linalg.eig(asm.A(Uc))
     j = int(np.argmin(np.abs(lam - complex(up.real, abs(up.imag)))))
     lam_c = lam[j]
-    # which tracked branch: nearest at the bracketing grid point
-    near = np.argmin(np.abs(tracks[:, i] - (lam_c.real + 1j * abs(lam_c.imag))))
-    is_flutter = abs(up.imag) > 1e-6 * max(abs(up), 1e-300)  # a pair, or a real root
+    is_flutter = abs(up.imag) > 1e-6 * max(abs(up), 1e-300)
+    v = vec[:, j]
     if is_flutter and lam_c.imag < 0:
-        lam_c, v = np.conj(lam_c), np.conj(vec[:, j])
-    else:
-        v = vec[:, j]
+        lam_c, v = np.conj(lam_c), np.conj(v)
+    N = st.n_coordinates
+    q = v[:N]
     f = abs(lam_c.imag) / (2 * np.pi) if is_flutter else 0.0
-    ratio, phase = _mode(v)
+    ratio, phase = _mode(st, q)
+    participation = _participation(st, q)
     kind = "flutter" if is_flutter else "divergence"
+    branch = None
+    if is_flutter:
+        branch = _branch_of(st, lam_c, q, sweep, tracks if track else None, i)
+    where = f"the {branch} branch" if branch else (
+        "a root no branch follows" if is_flutter else
+        "the " + st.branches[int(np.argmax(participation))] + " mode")
     return FlutterResult(
-        True, float(Uc), float(f), float(Uc / (f * section.B)) if f > 0 else float("inf"),
-        kind, BRANCHES[near], ratio, phase, complex(lam_c), "state-space",
-        (0.0, U_max), sweep,
-        f"{kind} of the {BRANCHES[near]} branch at U = {Uc:.4g} m/s, f = {f:.4g} Hz",
+        True, float(Uc), float(f), float(Uc / (f * st.B)) if f > 0 else float("inf"),
+        kind, branch, ratio, phase, complex(lam_c), "state-space", (0.0, U_max), sweep,
+        f"{kind} of {where} at U = {Uc:.4g} m/s, f = {f:.4g} Hz",
+        participation,
     )
 
 
-def _track(section: Section, U: np.ndarray, lams: np.ndarray):
-    """Follow the two structural branches through the eigenvalues of the sweep.
+def _branch_of(st, lam_c, q, sweep, tracks, i):
+    """The tracked branch that the critical eigenvalue belongs to (None if none)."""
+    if tracks is None:  # no tracking: the mode that dominates the critical shape
+        return st.branches[int(np.argmax(_participation(st, q)))]
+    col = tracks[:, i]
+    ok = np.isfinite(col)
+    if not ok.any():
+        return None
+    d = np.where(ok, np.abs(np.where(ok, col, 0) - lam_c), np.inf)
+    b = int(np.argmin(d))
+    # the root must be close to that branch's (relative to the branch spacing)
+    scale = max(abs(lam_c), 1e-300)
+    return st.branches[b] if d[b] <= 0.25 * scale else None
 
-    At each wind speed every branch takes the eigenvalue (upper half plane) nearest
-    to its linear extrapolation from the two previous ones; a tie goes to the
-    nearer branch and the other takes its next-nearest eigenvalue.
-    """
-    start, _ = _structural_branches(section)
-    tracks = np.empty((2, U.size), dtype=complex)
-    # Plain Python on a handful of complex numbers per step: much cheaper than NumPy's
-    # per-call overhead here.
-    p0, p1 = complex(start[0]), complex(start[1])
-    q0 = q1 = None
-    for n, row in enumerate(lams.tolist()):
-        cand = [z for z in row if z.imag >= 0]
-        if len(cand) < 2:
-            cand = row
-        g0, g1 = (p0, p1) if q0 is None else (2 * p0 - q0, 2 * p1 - q1)
-        if len(cand) == 2:  # the usual case: two complex pairs, real aerodynamic roots
-            a, b = cand
-            if abs(a - g0) + abs(b - g1) <= abs(b - g0) + abs(a - g1):
-                q0, q1, p0, p1 = p0, p1, a, b
-            else:
-                q0, q1, p0, p1 = p0, p1, b, a
-            tracks[0, n], tracks[1, n] = p0, p1
-            continue
-        d0 = [abs(z - g0) for z in cand]
-        d1 = [abs(z - g1) for z in cand]
-        j0, j1 = d0.index(min(d0)), d1.index(min(d1))
-        if j0 == j1:
-            if d0[j0] <= d1[j1]:
-                d1[j1] = float("inf")
-                j1 = d1.index(min(d1))
-            else:
-                d0[j0] = float("inf")
-                j0 = d0.index(min(d0))
-        q0, q1, p0, p1 = p0, p1, cand[j0], cand[j1]
-        tracks[0, n], tracks[1, n] = p0, p1
+
+def _mac(a, b) -> np.ndarray:
+    """Modal assurance criterion between the columns of ``a`` (n, p) and ``b`` (n, r)."""
+    num = np.abs(a.conj().T @ b) ** 2
+    den = np.outer(np.sum(np.abs(a) ** 2, axis=0), np.sum(np.abs(b) ** 2, axis=0))
+    return num / np.where(den > 0, den, 1.0)
+
+
+def _assign(prev_vec, pred_lam, cand_lam, cand_vec, alive):
+    """Joint assignment of branches to candidate roots; -1 where a branch is lost."""
+    from scipy.optimize import linear_sum_assignment
+
+    mac = _mac(prev_vec, cand_vec)  # (N, c)
+    scale = np.maximum(np.abs(pred_lam), 1e-300)[:, None]
+    dist = np.abs(cand_lam[None, :] - pred_lam[:, None]) / scale
+    cost = (1.0 - mac) + dist
+    cost[~alive] = 1e3
+    rows, cols = linear_sum_assignment(cost)
+    out = np.full(prev_vec.shape[1], -1)
+    for r, c in zip(rows, cols):
+        # a branch whose best root shares little of its shape and moved far is lost
+        if alive[r] and not (mac[r, c] < 0.3 and dist[r, c] > 0.5):
+            out[r] = c
+    return out
+
+
+def _track_state_space(st: ModalStructure, U, lams, vecs):
+    """Follow the N structural branches through the eigen-decompositions of a sweep."""
+    N = st.n_coordinates
+    lam0, q0 = st.still_air()
+    n = U.size
+    tracks = np.full((N, n), complex(np.nan, np.nan))
+    prev_vec = q0
+    prev_lam = lam0.copy()
+    older = None
+    alive = np.ones(N, bool)
+    for k in range(n):
+        lam, vec = lams[k], vecs[k]
+        keep = lam.imag >= 0
+        cand_lam, cand_vec = lam[keep], vec[:N, keep]
+        pred = prev_lam if older is None else 2 * prev_lam - older
+        pred = np.where(np.isfinite(pred), pred, prev_lam)
+        pick = _assign(prev_vec, pred, cand_lam, cand_vec, alive)
+        older = prev_lam.copy()
+        for b in range(N):
+            if pick[b] < 0:
+                alive[b] = False
+                continue
+            tracks[b, k] = cand_lam[pick[b]]
+            prev_vec[:, b] = cand_vec[:, pick[b]]
+            prev_lam[b] = cand_lam[pick[b]]
     sweep = FlutterSweep(
         U=U,
         frequency=np.abs(tracks.imag) / (2 * np.pi),
         damping=-tracks.real / np.abs(tracks),
+        branches=st.branches,
     )
     return sweep, tracks
 
@@ -309,61 +416,91 @@ def _track(section: Section, U: np.ndarray, lams: np.ndarray):
 
 
 class _PK:
-    """p-k iteration on the 2-DoF equations with tabulated flutter derivatives."""
+    """Multimode p-k iteration with flutter derivatives at each branch's frequency."""
 
-    def __init__(self, section, derivatives, rho, extrapolate, tol=1e-10, max_iter=200):
-        self.s = section
+    def __init__(self, st: ModalStructure, derivatives, rho, extrapolate, tol=1e-10,
+                 max_iter=200):
+        self.st = st
         self.fd = derivatives
         self.rho = rho
         self.extrapolate = extrapolate
         self.tol = tol
         self.max_iter = max_iter
-        self.Minv = np.linalg.inv(section.mass_matrix)
-        self.K = section.stiffness_matrix
-        self.C = section.damping_matrix
+        self.Minv = np.linalg.inv(st.mass)
+        self.K = st.stiffness
+        self.C = st.damping
         self.lo, self.hi = derivatives.U_red_range
+        self.N = st.n_coordinates
+        # modal integrals G[c1, c2] and which are nonzero
+        self.G = np.array([[st.modal_integral(c1, c2) for c2 in range(3)] for c1 in range(3)])
+        self.used = [(c1, c2) for c1 in range(3) for c2 in range(3) if self.G[c1, c2].any()]
 
-    def matrix(self, U, omega):
-        B = self.s.B
+    def aero(self, U, omega):
+        """Aerodynamic stiffness and damping (N x N) at U and omega, or (None, U_red)."""
+        B = self.st.B
         Kr = omega * B / U
         U_red = 2 * np.pi / Kr
         if not self.extrapolate and not (self.lo <= U_red <= self.hi):
-            return None, U_red
-        H1, H2, H3, H4, A1, A2, A3, A4 = self.fd.values(U_red, extrapolate=True)
-        hr = 0.5 * self.rho
-        Cae = hr * U * B * Kr * np.array([[H1, B * H2], [B * A1, B * B * A2]])
-        Kae = hr * U * U * Kr * Kr * np.array([[H4, B * H3], [B * A4, B * B * A3]])
-        Minv = self.Minv
-        top = np.hstack([np.zeros((2, 2)), np.eye(2)])
-        bottom = np.hstack([-Minv @ (self.K - Kae), -Minv @ (self.C - Cae)])
-        return np.vstack([top, bottom]), U_red
+            return None, None, U_red
+        (H1, H2, H3, H4, A1, A2, A3, A4, H5, H6, A5, A6,
+         P1, P2, P3, P4, P5, P6) = self.fd.values_all(U_red, extrapolate=True)
+        # per unit length on (p, y, alpha): forces (D, L down, M), Scanlan & Tomko
+        K3 = np.array([[P4, P6, B * P3], [H6, H4, B * H3], [B * A6, B * A4, B * B * A3]])
+        C3 = np.array([[P1, P5, B * P2], [H5, H1, B * H2], [B * A5, B * A1, B * B * A2]])
+        hr = 0.5 * self.rho * B * B
+        Kae = np.zeros((self.N, self.N))
+        Cae = np.zeros((self.N, self.N))
+        for c1, c2 in self.used:
+            Kae += K3[c1, c2] * self.G[c1, c2]
+            Cae += C3[c1, c2] * self.G[c1, c2]
+        return hr * omega * omega * Kae, hr * omega * Cae, U_red
 
-    def solve(self, U, lam_guess):
-        """Converged eigenvalue of the branch nearest ``lam_guess`` at ``U``, or None."""
+    def matrix(self, U, omega):
+        Kae, Cae, U_red = self.aero(U, omega)
+        if Kae is None:
+            return None, U_red
+        N, Minv = self.N, self.Minv
+        A = np.zeros((2 * N, 2 * N))
+        A[:N, N:] = np.eye(N)
+        A[N:, :N] = -Minv @ (self.K - Kae)
+        A[N:, N:] = -Minv @ (self.C - Cae)
+        return A, U_red
+
+    def solve(self, U, lam_guess, q_guess):
+        """Converged (eigenvalue, q) of the branch like ``(lam_guess, q_guess)`` at U, or None."""
         omega = abs(lam_guess.imag)
         target = lam_guess
+        shape = q_guess
+        N = self.N
         for _ in range(self.max_iter):
-            if omega <= 0:
+            if not omega > 0:
                 return None
             A, _ = self.matrix(U, omega)
             if A is None:
                 return None
             lam, vec = np.linalg.eig(A)
-            up = lam.imag > 0
-            if not up.any():
+            up = np.flatnonzero(lam.imag > 0)
+            if not up.size:
                 return None
-            cand = np.where(up)[0]
-            j = cand[np.argmin(np.abs(lam[cand] - target))]
+            mac = _mac(shape[:, None], vec[:N, up])[0]
+            dist = np.abs(lam[up] - target) / max(abs(target), 1e-300)
+            j = up[np.argmin((1.0 - mac) + dist)]
             new = lam[j].imag
-            target = lam[j]
+            target, shape = lam[j], vec[:N, j]
             if abs(new - omega) <= self.tol * omega:
-                return lam[j], vec[:, j]
+                return lam[j], vec[:N, j]
             omega = new
         return None
 
+    def inside(self, U, lam) -> bool:
+        if U <= 0 or not lam.imag > 0:
+            return False
+        U_red = 2 * np.pi * U / (lam.imag * self.st.B)
+        return self.lo <= U_red <= self.hi
+
 
 def eigen_flutter(
-    section: Section,
+    structure,
     derivatives,
     rho: float,
     U_min: float | None = None,
@@ -373,17 +510,19 @@ def eigen_flutter(
     rtol: float = 1e-6,
     extrapolate: bool = False,
 ) -> FlutterResult:
-    """Classical eigenvalue (p-k) flutter analysis with flutter derivatives.
+    """Classical multimode eigenvalue (p-k) flutter analysis with flutter derivatives.
 
-    At each wind speed and for each branch, the 2-DoF equations
-    ``M q'' + (C - C_ae) q' + (K - K_ae) q = 0`` with the derivatives evaluated at the
-    branch's own reduced velocity ``U / (f B)`` are solved as an eigenvalue problem,
-    iterating until that frequency no longer changes. Flutter is the lowest wind speed
-    where a branch's damping changes sign, refined by Brent's method.
+    At each wind speed and for each branch, ``M q'' + (C - C_ae) q' + (K - K_ae) q = 0``
+    with the aerodynamic matrices from the derivatives at the branch's own reduced
+    velocity ``U / (f B)`` (integrated over the deck with the structure's mode shapes;
+    all 18 derivatives, those not given are zero) is solved as an eigenvalue problem,
+    iterating until that frequency no longer changes. Branches are followed by their
+    eigenvectors. Flutter is the lowest wind speed where a branch's damping changes
+    sign, refined by Brent's method.
 
     Parameters
     ----------
-    section : Section
+    structure : Section, Section3 or ModalStructure
     derivatives : FlutterDerivatives, ExactDerivatives or load model
         Scanlan & Tomko's convention. A table (:class:`FlutterDerivatives`) is
         evaluated by its documented interpolation. An
@@ -391,21 +530,23 @@ def eigen_flutter(
         :func:`~indicial.theodorsen_derivatives`) or a load model
         (:class:`~indicial.IndicialModel`, :class:`~indicial.LoadModel`, e.g.
         :func:`~indicial.thin_airfoil`) is evaluated exactly at every reduced
-        velocity the iteration asks for, with no interpolation error; a load model
-        enters through its :meth:`~indicial.LoadModel.derivative_values`.
+        velocity the iteration asks for; a load model enters through its
+        :meth:`~indicial.LoadModel.derivative_values_all`, so that the p-k and the
+        state-space onsets of one model are the same number.
     rho : float
         Air density [kg/m^3].
     U_min, U_max : float, optional
-        Range of the search [m/s]. By default the range where every branch's
-        reduced velocity lies inside the data; a ``U_min`` below it raises unless
-        ``extrapolate`` is true. For exact derivatives the default range is
-        ``[0.05, 1] * 30 max(f_heave, f_torsion) B``, as for :func:`flutter_onset`.
+        Range of the search [m/s]. By default, for a table, the range where every
+        branch's reduced velocity lies inside the data (with ``extrapolate``, from
+        near still air); for exact derivatives from near still air. A ``U_min``
+        below the data raises unless ``extrapolate`` is true.
     n_grid : int, optional
         Number of wind speeds in the bracketing sweep.
     rtol : float, optional
         Relative tolerance on the critical wind speed.
     extrapolate : bool, optional
-        Allow the derivatives to be extrapolated outside their measured range.
+        Allow the derivatives to be extrapolated outside their measured range (by
+        the table's ``extrapolation``).
 
     Returns
     -------
@@ -416,8 +557,9 @@ def eigen_flutter(
     ------
     ValueError
         On invalid inputs, a requested ``U_min`` where a branch's reduced velocity
-        lies outside the data, or exact derivatives (a thin-airfoil model) whose
-        elastic axis is not the section's ``a``.
+        lies outside the data, derivatives that cover none of the reduced velocities
+        the branches reach, or exact derivatives (a thin-airfoil model) whose elastic
+        axis is not the structure's ``a``.
 
     Examples
     --------
@@ -437,38 +579,48 @@ def eigen_flutter(
     >>> round(r.U, 2), round(r.f, 2)
     (20.11, 6.84)
     """
+    from scipy.optimize import brentq
 
-    if not isinstance(section, Section):
-        raise ValueError(f"section must be a Section, got {type(section).__name__}")
-    derivatives = _derivative_source(section, derivatives)
+    st = as_structure(structure)
+    derivatives = _derivative_source(st, derivatives)
     exact = isinstance(derivatives, ExactDerivatives)
     rho = _checks.positive("rho", rho)
     n_grid = _n_grid(n_grid)
     rtol = _checks.in_range("rtol", rtol, 1e-12, 0.1)
-    pk = _PK(section, derivatives, rho, extrapolate)
+    if not isinstance(extrapolate, bool):
+        raise ValueError(f"extrapolate must be True or False, got {extrapolate!r}")
+    pk = _PK(st, derivatives, rho, extrapolate)
     lo_red, hi_red = derivatives.U_red_range
-    start, _ = _structural_branches(section)
+    start, q_start = st.still_air()
     f_struct = np.abs(start.imag) / (2 * np.pi)
+    N = st.n_coordinates
+    names = st.branches
+    free = exact or extrapolate
 
     user_min = U_min is not None
     if user_min:
         U_lo = _checks.positive("U_min", U_min)
-    elif exact:
-        U_lo = 0.05 * _default_U_max(section)
+    elif free:
+        U_lo = 1e-3 * _default_U_max(st)
     else:
-        U_lo = lo_red * section.B * f_struct.max()
-        if extrapolate:
-            U_lo = min(U_lo, 0.05 * _default_U_max(section))
+        U_lo = lo_red * st.B * f_struct.max()
     if U_max is None:
-        free = extrapolate or exact
-        U_hi = _default_U_max(section) if free else hi_red * section.B * f_struct.min()
+        U_hi = _default_U_max(st) if free else hi_red * st.B * f_struct.min()
     else:
         U_hi = _checks.positive("U_max", U_max)
     if U_hi <= U_lo:
         if user_min:
             where = f"U_min = {U_lo:g} m/s"
-        elif exact:
+        elif free:
             where = f"the default U_min = {U_lo:g} m/s"
+        elif U_max is None:
+            raise ValueError(
+                f"the derivatives ({derivatives.source or 'table'}) cover U_red in "
+                f"[{lo_red:g}, {hi_red:g}], but no wind speed puts every branch inside "
+                f"(still-air frequencies {f_struct.min():.4g}-{f_struct.max():.4g} Hz, "
+                f"B = {st.B:g} m): pass extrapolate=True (the table's extrapolation "
+                f"then applies) or a U_min/U_max range"
+            )
         else:
             where = (
                 f"the lowest wind speed the derivatives reach, {U_lo:g} m/s (U_red = "
@@ -476,40 +628,35 @@ def eigen_flutter(
             )
         raise ValueError(f"U_max = {U_hi:g} m/s must exceed {where}")
 
-    # Follow each branch from still air up to U_lo in small steps, then over the grid.
+    # Follow each branch from still air up to U_lo in small steps (where possible).
     lam = start.copy()
-    approach = np.linspace(0.0, U_lo, 12)[1:] if exact or not extrapolate else []
-    for u in approach:
-        for b in range(2):
-            got = pk.solve(u, lam[b]) if _inside(pk, u, lam[b]) else None
-            if got is not None:
-                lam[b] = got[0]
+    qv = q_start.copy()
+    if free:
+        for u in np.linspace(0.0, U_lo, 6)[1:]:
+            for b in range(N):
+                got = pk.solve(u, lam[b], qv[:, b])
+                if got is not None:
+                    lam[b], qv[:, b] = got
     U = np.linspace(U_lo, U_hi, n_grid)
-    tracks = np.full((2, n_grid), complex(np.nan, np.nan))
+    tracks = np.full((N, n_grid), complex(np.nan, np.nan))
+    shapes = np.zeros((N, N, n_grid), complex)
     first_valid, valid_to = None, n_grid
-    last = [[], []]  # the last two converged eigenvalues of each branch
+    last = [[] for _ in range(N)]
+    alive = np.ones(N, bool)
     for n, u in enumerate(U):
-        # Guess each branch by linear extrapolation from its last two points, so that a
-        # branch does not jump onto the other one where their frequencies come close.
-        guess = [
-            2 * last[b][-1] - last[b][-2] if len(last[b]) == 2 else lam[b] for b in range(2)
-        ]
-        got = [pk.solve(u, guess[b]) for b in range(2)]
-        # A branch whose reduced velocity leaves the data ends the search; one whose
-        # iteration fails inside the data (e.g. a heavily damped heave branch) is
-        # left blank at this wind speed and the other branch goes on.
-        missing = [
-            b for b in range(2)
-            if got[b] is None and not (extrapolate or _inside(pk, u, lam[b]))
-        ]
+        guess = [2 * last[b][-1] - last[b][-2] if len(last[b]) == 2 else lam[b]
+                 for b in range(N)]
+        got = [pk.solve(u, guess[b], qv[:, b]) if alive[b] else None for b in range(N)]
+        missing = [b for b in range(N) if alive[b] and got[b] is None
+                   and not (extrapolate or pk.inside(u, lam[b]))]
         if missing:
             if first_valid is None and not user_min:
-                continue  # by default the search starts where both branches are inside
+                continue  # by default the search starts where every branch is inside
             if first_valid is None:
                 b = missing[0]
                 _, U_red = pk.matrix(u, abs(lam[b].imag) or 1e-9)
                 raise ValueError(
-                    f"at U_min = {u:g} m/s the {BRANCHES[b]} branch has U_red = {U_red:.4g}, "
+                    f"at U_min = {u:g} m/s the {names[b]} branch has U_red = {U_red:.4g}, "
                     f"outside the derivatives' range [{lo_red:g}, {hi_red:g}]; raise U_min "
                     f"or pass extrapolate=True"
                 )
@@ -517,127 +664,140 @@ def eigen_flutter(
             break
         if first_valid is None:
             first_valid = n
-        for b in range(2):
+        # two branches on one root: the one whose shape matches less is not followed on
+        roots = {}
+        for b in range(N):
+            if got[b] is None:
+                continue
+            key = None
+            for other, lam_o in roots.items():
+                if abs(got[b][0] - lam_o) <= 1e-7 * max(abs(lam_o), 1e-300):
+                    key = other
+            if key is not None:
+                keep = b if _mac(qv[:, b:b + 1], got[b][1][:, None])[0, 0] > \
+                    _mac(qv[:, key:key + 1], got[key][1][:, None])[0, 0] else key
+                drop = key if keep == b else b
+                got[drop] = None
+                alive[drop] = False
+                roots.pop(key, None)
+                if keep == b:
+                    roots[b] = got[b][0]
+                continue
+            roots[b] = got[b][0]
+        for b in range(N):
             if got[b] is not None:
-                lam[b] = got[b][0]
+                lam[b], qv[:, b] = got[b]
                 tracks[b, n] = got[b][0]
+                shapes[:, b, n] = got[b][1]
                 last[b] = (last[b] + [got[b][0]])[-2:]
             else:
                 last[b] = []
     if first_valid is None:
         first_valid = valid_to = 0
-    U, tracks = U[first_valid:valid_to], tracks[:, first_valid:valid_to]
+    U, tracks, shapes = U[first_valid:valid_to], tracks[:, first_valid:valid_to], \
+        shapes[:, :, first_valid:valid_to]
     valid_to -= first_valid
     searched = (float(U[0]), float(U[-1])) if valid_to > 0 else (float(U_lo), float(U_lo))
     sweep = FlutterSweep(
         U=U[:valid_to],
         frequency=np.abs(tracks[:, :valid_to].imag) / (2 * np.pi),
         damping=-tracks[:, :valid_to].real / np.abs(tracks[:, :valid_to]),
+        branches=names,
     )
+
+    def nothing(message):
+        return FlutterResult(False, None, None, None, None, None, None, None, None, "p-k",
+                             searched, sweep, message)
+
     if valid_to < 2:
-        return FlutterResult(
-            False, None, None, None, None, None, None, None, None, "p-k", searched, sweep,
-            "the derivatives do not cover the reduced velocities of both branches at "
-            "any wind speed of the search",
-        )
+        return nothing("the derivatives do not cover the reduced velocities of every branch "
+                       "at any wind speed of the search")
     re = tracks[:, :valid_to].real
     crossing = None  # (branch, last computed stable point, first unstable point)
-    for b in range(2):
+    for b in range(N):
         pos = np.flatnonzero(re[b] > 0)
         if not pos.size:
             continue
         i = int(pos[0])
-        if crossing is None or i < crossing[2] or (i == crossing[2] and b == 1):
+        if crossing is None or i < crossing[2]:
             stable = np.flatnonzero(np.isfinite(re[b, :i]))
             crossing = (b, int(stable[-1]) if stable.size else None, i)
-    # Divergence is a zero-frequency instability, U_red -> inf: only a formula reaches it.
-    divergence = _static_divergence(pk, section, rho) if exact else None
+    divergence = _static_divergence(pk, st, rho) if exact else None
     if divergence is not None and not (searched[0] <= divergence[0] <= searched[1]):
         divergence = None
     result = None
     if crossing is not None:
         b, lower, i = crossing
         if lower is None:
-            return FlutterResult(
-                False, None, None, None, None, None, None, None, None, "p-k", searched, sweep,
-                f"the {BRANCHES[b]} branch is already unstable at the lowest wind speed "
-                f"searched, U = {searched[0]:.4g} m/s; lower U_min to bracket the onset",
+            return nothing(f"the {names[b]} branch is already unstable at the lowest wind "
+                           f"speed searched, U = {searched[0]:.4g} m/s; lower U_min to "
+                           f"bracket the onset")
+        guess, q_guess = tracks[b, lower], shapes[:, b, lower]
+
+        def growth(u):
+            got = pk.solve(u, guess, q_guess)
+            if got is None:
+                raise _OutOfRange
+            return got[0].real
+
+        try:
+            Uc = brentq(growth, U[lower], U[i], xtol=1e-300,
+                        rtol=max(rtol * 1e-2, 4 * np.finfo(float).eps))
+        except _OutOfRange:
+            result = nothing("the p-k iteration left the derivatives' range while refining "
+                             "the onset")
+        else:
+            lam_c, v = pk.solve(Uc, guess, q_guess)
+            f = lam_c.imag / (2 * np.pi)
+            ratio, phase = _mode(st, v)
+            result = FlutterResult(
+                True, float(Uc), float(f), float(Uc / (f * st.B)), "flutter", names[b],
+                ratio, phase, complex(lam_c), "p-k", searched, sweep,
+                f"flutter of the {names[b]} branch at U = {Uc:.4g} m/s, f = {f:.4g} Hz",
+                _participation(st, v),
             )
-        result = _refine_pk(pk, section, U[lower], U[i], tracks[b, lower], b, rtol,
-                            searched, sweep)
     if divergence is not None and (result is None or not result.found
                                    or divergence[0] < result.U):
-        U_d, b, ratio, phase = divergence
+        U_d, ratio, phase, part = divergence
         return FlutterResult(
-            True, U_d, 0.0, float("inf"), "divergence", BRANCHES[b], ratio, phase, 0j,
+            True, U_d, 0.0, float("inf"), "divergence", None, ratio, phase, 0j,
             "p-k", searched, sweep,
-            f"divergence of the {BRANCHES[b]} branch at U = {U_d:.4g} m/s "
-            f"(quasi-steady stiffness of the derivatives' K -> 0 limit)",
+            f"divergence at U = {U_d:.4g} m/s (quasi-steady stiffness of the derivatives' "
+            f"K -> 0 limit), mostly the {names[int(np.argmax(part))]} mode",
+            part,
         )
     if result is None:
-        return FlutterResult(
-            False, None, None, None, None, None, None, None, None, "p-k", searched, sweep,
-            f"no branch becomes unstable for U in [{searched[0]:.4g}, {searched[1]:.4g}] m/s",
-        )
+        return nothing(f"no branch becomes unstable for U in [{searched[0]:.4g}, "
+                       f"{searched[1]:.4g}] m/s")
     return result
 
 
-def _refine_pk(pk, section, U_lo, U_hi, guess, b, rtol, searched, sweep) -> FlutterResult:
-    """Brent's method on the damping of branch ``b`` between two grid points."""
-    from scipy.optimize import brentq
-
-    def growth(u):
-        got = pk.solve(u, guess)
-        if got is None:
-            raise _OutOfRange
-        return got[0].real
-
-    try:
-        Uc = brentq(growth, U_lo, U_hi, xtol=rtol * U_hi * 1e-2, rtol=rtol * 1e-2)
-    except _OutOfRange:
-        return FlutterResult(
-            False, None, None, None, None, None, None, None, None, "p-k", searched, sweep,
-            "the p-k iteration left the derivatives' range while refining the onset",
-        )
-    lam_c, v = pk.solve(Uc, guess)
-    f = lam_c.imag / (2 * np.pi)
-    ratio, phase = _mode(v)
-    return FlutterResult(
-        True, float(Uc), float(f), float(Uc / (f * section.B)), "flutter", BRANCHES[b],
-        ratio, phase, complex(lam_c), "p-k", searched, sweep,
-        f"flutter of the {BRANCHES[b]} branch at U = {Uc:.4g} m/s, f = {f:.4g} Hz",
-    )
-
-
-def _static_divergence(pk, section, rho):
+def _static_divergence(pk: _PK, st: ModalStructure, rho):
     """Lowest U where the quasi-steady stiffness ``K - K_ae(K -> 0)`` becomes singular.
 
-    ``K_ae = rho U^2 / 2 * lim K^2 [[H4, B H3], [B A4, B^2 A3]]``; the limit is taken at
-    ``U_red = 1e7``. Returns ``(U, branch, |y/alpha|, phase)`` or None.
+    ``K_ae = U^2 Q`` with ``Q`` the K -> 0 limit of the aerodynamic stiffness (taken at
+    ``U_red = 1e7``). Returns ``(U, |y/alpha|, phase, participation)`` or None.
     """
     from scipy.linalg import eig
 
     U_red = 1e7
-    K = 2 * np.pi / U_red
-    H1, H2, H3, H4, A1, A2, A3, A4 = pk.fd.values(U_red, extrapolate=True)
-    B = section.B
-    Q = 0.5 * rho * K * K * np.array([[H4, B * H3], [B * A4, B * B * A3]])
-    lam, vec = eig(section.stiffness_matrix, Q)  # K_s v = U^2 Q v
+    omega_over_U = 2 * np.pi / (U_red * st.B)  # omega at U = 1
+    Kae, _, _ = pk.aero(1.0, omega_over_U)
+    lam, vec = eig(st.stiffness, Kae)  # K_s v = U^2 Q v
     ok = np.isfinite(lam) & (np.abs(lam.imag) <= 1e-9 * np.abs(lam)) & (lam.real > 0)
     if not ok.any():
         return None
     j = np.flatnonzero(ok)[np.argmin(lam.real[ok])]
     v = vec[:, j]
-    branch = 1 if abs(v[1]) * section.b >= abs(v[0]) else 0
-    ratio, phase = _mode(v)
-    return float(np.sqrt(lam.real[j])), branch, ratio, phase
+    ratio, phase = _mode(st, v)
+    return float(np.sqrt(lam.real[j])), ratio, phase, _participation(st, v)
 
 
 class _OutOfRange(Exception):
     pass
 
 
-def _derivative_source(section: Section, derivatives):
+def _derivative_source(section, derivatives):
     """A table or an exact source with ``values``/``U_red_range``; load models wrapped."""
     if isinstance(derivatives, FlutterDerivatives):
         return derivatives
@@ -649,7 +809,7 @@ def _derivative_source(section: Section, derivatives):
             )
         load = as_load_model(derivatives)
         derivatives = ExactDerivatives(
-            load.derivative_values,
+            load.derivative_values_all,
             source=f"indicial load model {load.name}".strip(),
             elastic_axis=load.elastic_axis,
         )
@@ -660,10 +820,3 @@ def _derivative_source(section: Section, derivatives):
             f"but the section has a = {section.a!r}"
         )
     return derivatives
-
-
-def _inside(pk: _PK, U: float, lam) -> bool:
-    if U <= 0 or lam.imag <= 0:
-        return False
-    U_red = 2 * np.pi * U / (lam.imag * pk.s.B)
-    return pk.lo <= U_red <= pk.hi

@@ -52,7 +52,8 @@ def test_quasi_steady_torsional_divergence_closed_form():
     assert r.found and r.kind == "divergence"
     assert r.U == pytest.approx(U_D, rel=1e-6)
     assert r.f == 0.0 and r.U_red == np.inf
-    assert r.branch == "torsion"
+    # a divergence is no flutter branch (issue 11 item 6); the mode is all torsion
+    assert r.branch is None and r.participation[1] > 0.999
 
 
 def test_nothing_below_U_max_is_reported_as_such():
@@ -157,7 +158,8 @@ def test_pk_reports_divergence_from_an_exact_source():
     CM = 3.0
     r = eigen_flutter(s, _divergence_model(CM), RHO)
     U_D = np.sqrt(2 * s.k_torsion / (RHO * s.B**2 * CM))
-    assert r.found and r.kind == "divergence" and r.branch == "torsion"
+    assert r.found and r.kind == "divergence" and r.branch is None  # no flutter branch
+    assert r.participation[1] > 0.999  # all torsion
     assert r.U == pytest.approx(U_D, rel=1e-6)
     assert r.f == 0.0
 
@@ -173,7 +175,7 @@ def test_undamped_section_is_neutral_not_unstable():
     tiny = IndicialModel(1e-12, 1e-12, q, q, q, q)
     assert not flutter_onset(s0, tiny, RHO).found
     r = flutter_onset(s0, _divergence_model(), RHO)
-    assert r.kind == "divergence" and r.branch == "torsion"
+    assert r.kind == "divergence" and r.branch is None and r.participation[1] > 0.999
     assert r.U == pytest.approx(np.sqrt(2 * s0.k_torsion / (RHO * s0.B**2 * 2.0)), rel=1e-6)
 
 
