@@ -146,7 +146,7 @@ class _Loads:
         #: channel (kind i, slot c) is factor[i, c] * x[index[i, c]], x = (q, q')
         self.index = np.zeros((nk, width), dtype=int)
         self.factor = np.zeros((nk, width))
-        #: Q_mem = W @ m.ravel() with m[i, l, c] the convolution of force l's kernel
+        #: Q_mem = W @ m.ravel() with m[i, j, c] the convolution of force j's kernel
         #: with channel (i, c)
         W = np.zeros((N, nk, nh, width))
         for i, (k, c) in enumerate(zip(self.kinds, cols)):
@@ -156,9 +156,9 @@ class _Loads:
             else:
                 self.index[i, :c.size] = c
                 self.factor[i, :c.size] = 1.0
-            for l, h in enumerate(self.forces):
+            for j, h in enumerate(self.forces):
                 if (k, h) in pairs:
-                    W[:, i, l, :c.size] = gen(h, k)[:, c]
+                    W[:, i, j, :c.size] = gen(h, k)[:, c]
         self.W = W.reshape(N, nk * nh * width)
         self.pairs = pairs
         self.width = width
@@ -176,16 +176,16 @@ class _Loads:
     def kernels(self, lags: int, dt: float) -> np.ndarray:
         """``dt * kernel`` at lags ``1..lags``, reversed: shape ``(kinds, forces, lags)``.
 
-        Entry ``[i, l, lags - m]`` weighs the input sampled ``m`` steps back; the
+        Entry ``[i, j, lags - m]`` weighs the input sampled ``m`` steps back; the
         kernel of each term is ``S (U/b) Phi'(U tau / b)``, summed per (force, input).
         """
         tau = np.arange(lags, 0, -1) * dt  # reversed lags
         s = self.U * tau / self.b
         R = np.zeros((len(self.kinds), len(self.forces), lags))
         for (k, h), terms in self.pairs.items():
-            i, l = self.kinds.index(k), self.forces.index(h)
+            i, j = self.kinds.index(k), self.forces.index(h)
             for t in terms:
-                R[i, l] += (t.slope * self.U / self.b * dt) * t.function.derivative(s)
+                R[i, j] += (t.slope * self.U / self.b * dt) * t.function.derivative(s)
         # Far back, exp(-b_i s) underflows through the subnormal numbers, whose
         # arithmetic is many times slower; below the smallest normal float the kernel
         # is zero to working precision anyway.

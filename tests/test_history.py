@@ -12,10 +12,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from indicial import presets, simulate, thin_airfoil
+from indicial import (
+    IndicialFunction,
+    LoadModel,
+    LoadTerm,
+    presets,
+    simulate,
+    thin_airfoil,
+)
 from indicial.history import simulate_history
 from indicial.postprocess import decay_rate, dominant_frequencies, psd
 from indicial.statespace import assemble
+from indicial.structure import ModalStructure, Section3
 
 from .conftest import COUPLED, general_model
 
@@ -135,7 +143,7 @@ S, M = presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL
     (dict(forces=np.zeros((3, 101))), r"forces must have shape \(2, 101\)"),
 ])
 def test_bad_input(kwargs, match):
-    args = dict(section=S, model=M, U=10.0, rho=RHO, t_end=0.1, dt=1e-3)
+    args = dict(structure=S, model=M, U=10.0, rho=RHO, t_end=0.1, dt=1e-3)
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
         simulate_history(**args)
@@ -161,3 +169,104 @@ def test_elastic_axis_of_the_model_must_be_the_sections():
     with pytest.raises(ValueError, match="elastic axis a = -0.3"):
         simulate_history(S, model, 10.0, RHO, 0.01, 1e-3)
     simulate_history(S, thin_airfoil(a=S.a), 10.0, RHO, 0.01, 1e-3)  # matching axis runs
+
+
+# --------------------------------------------------------------------------- structures
+
+
+def three_component_model(seed: int = 3) -> LoadModel:
+    """A term on every (force, input) pair, random groups, direct and rate coefficients."""
+    rng = np.random.default_rng(seed)
+    scale = {"lift": 5.0, "moment": 1.0, "drag": 0.5}
+    terms = []
+    for force in ("lift", "moment", "drag"):
+        for inp in ("heave_velocity", "torsion", "torsion_velocity", "lateral_velocity"):
+            groups = [(rng.uniform(0.1, 0.5), rng.uniform(0.1, 3.0))
+                      for _ in range(rng.integers(1, 3))]
+            terms.append(LoadTerm(force, inp, scale[force] * rng.uniform(-1.0, 1.0),
+                                  IndicialFunction(groups)))
+    return LoadModel(terms=terms, direct=0.3 * rng.uniform(-1.0, 1.0, (3, 4)),
+                     rate=0.05 * rng.uniform(-1.0, 1.0, (3, 4)), name="random three-component")
+
+
+def differences(structure, model, U, t_end, dts, x0, forcing=None, **kw) -> np.ndarray:
+    """Largest difference from the recursive engine over every coordinate and force,
+    each relative to its own peak, at each time step."""
+    out = []
+    for dt in dts:
+        t = np.arange(int(round(t_end / dt)) + 1) * dt
+        f = None if forcing is None else forcing(t)
+        h = simulate_history(structure, model, U, RHO, t_end, dt, x0, f, **kw)
+        r = simulate(structure, model, U, RHO, t_end, dt, x0, method="recursive", forces=f)
+        assert h.coordinates == r.coordinates and h.force_names == r.force_names
+        dq = np.abs(h.q - r.q).max(axis=1) / np.abs(r.q).max(axis=1)
+        dF = np.abs(h.forces - r.forces).max(axis=1) / np.abs(r.forces).max(axis=1)
+        out.append(max(dq.max(), dF.max()))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("integrator, beta", SCHEMES)
+def test_section3_with_drag_and_lateral_input_converges(integrator, beta):
+    """A 3-DoF section under a model with drag and lateral-velocity terms, external
+    drag, lift and moment: first-order agreement on p, y, alpha and D, L, M."""
+    s3 = Section3(m=3.81, I=0.037, f_lateral=4.0, f_heave=5.87, f_torsion=8.30,
+                  zeta_lateral=0.003, zeta_heave=0.0018, zeta_torsion=0.0028, B=0.375)
+    model = three_component_model()
+    assert model.is_three_component
+
+    def forcing(t):
+        return np.vstack([0.5 * np.sin(2 * np.pi * 3.0 * t), np.sin(2 * np.pi * 5.0 * t),
+                          0.02 * np.cos(2 * np.pi * 7.0 * t)])
+
+    err = differences(s3, model, 12.0, 0.2, (4e-4, 2e-4, 1e-4),
+                      (0.002, 0.001, 0.01, 0.0, 0.0, 0.1), forcing,
+                      integrator=integrator, beta=beta)
+    ratios = err[:-1] / err[1:]
+    assert np.all((ratios > 1.8) & (ratios < 2.2)), (err, ratios)
+    assert err[-1] < 0.005
+    h = simulate_history(s3, model, 12.0, RHO, 0.01, 1e-3, (0.0, 0.0, 0.01, 0.0, 0.0, 0.0))
+    assert h.coordinates == ("p", "y", "alpha") and h.drag.shape == h.p.shape == (11,)
+
+
+def sine_mode_bridge() -> ModalStructure:
+    """Three sine modes on a 100 m span (21 nodes): heave, torsion coupled with heave,
+    lateral with a little torsion; library convention (p downwind, y down, alpha nose-up)."""
+    x = np.linspace(0.0, 100.0, 21)
+    s1, s2, z = np.sin(np.pi * x / 100.0), np.sin(2 * np.pi * x / 100.0), np.zeros(x.size)
+    shapes = np.array([
+        [0.2 * s1, s1, z],  # heave (and some lateral)
+        [z, 0.3 * s2, 0.05 * s1],  # torsion coupled with heave
+        [s1, z, 0.01 * s2],  # lateral
+    ])
+    return ModalStructure.from_modes(x, shapes, [0.25, 0.45, 0.15], 0.005,
+                                     [5e5, 6e5, 5e5], B=20.0)
+
+
+@pytest.mark.parametrize("integrator, beta", SCHEMES)
+def test_modal_structure_converges(integrator, beta):
+    """Generalised coordinates of a bridge: the same first-order agreement on q and Q."""
+    bridge = sine_mode_bridge()
+    assert bridge.uses_lateral and np.any(bridge.modal_integral(1, 2))  # heave-torsion coupling
+
+    def forcing(t):
+        return np.vstack([1e4 * np.sin(2 * np.pi * 0.3 * t), np.zeros(t.size),
+                          2e3 * np.cos(2 * np.pi * 0.2 * t)])
+
+    err = differences(bridge, three_component_model(), 30.0, 4.0, (8e-3, 4e-3, 2e-3),
+                      (0.05, 0.02, 0.05, 0.0, 0.0, 0.0), forcing,
+                      integrator=integrator, beta=beta)
+    ratios = err[:-1] / err[1:]
+    assert np.all((ratios > 1.8) & (ratios < 2.2)), (err, ratios)
+    assert err[-1] < 0.005
+
+
+def test_structure_without_memory_is_the_quasi_steady_model():
+    """Only direct and rate coefficients (no kernels): nothing to convolve, and the
+    history solver is then as exact as its integrator (RK4: fourth order)."""
+    bridge = sine_mode_bridge()
+    model = LoadModel(direct=0.3 * np.ones((3, 4)), rate=0.01 * np.ones((3, 4)))
+    x0 = (0.05, 0.02, 0.05, 0.0, 0.0, 0.0)
+    h = simulate_history(bridge, model, 30.0, RHO, 2.0, 1e-2, x0)
+    r = simulate(bridge, model, 30.0, RHO, 2.0, 1e-2, x0)
+    assert np.abs(h.q - r.q).max() < 1e-6 * np.abs(r.q).max()
+    assert h.coordinates == ("q1", "q2", "q3") and h.force_names == ("Q1", "Q2", "Q3")
