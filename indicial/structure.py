@@ -228,7 +228,7 @@ class ModalStructure:
         names = tuple(f"mode {j + 1}" for j in range(N)) if names is None else tuple(names)
         return cls(
             mass=np.diag(m), damping=np.diag(2 * m * omega * zeta),
-            stiffness=np.diag(m * omega**2), shapes=np.moveaxis(Phi, 2, 0), weights=w, B=B,
+            stiffness=np.diag(m * omega**2), shapes=Phi.transpose(2, 1, 0), weights=w, B=B,
             x=x, a=a, coordinates=tuple(f"q{j + 1}" for j in range(N)), branches=names,
             name=name,
         )
