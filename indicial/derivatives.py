@@ -46,6 +46,7 @@ EXTRA_NAMES = ("H5", "H6", "A5", "A6", "P1", "P2", "P3", "P4", "P5", "P6")
 #: All 18 derivatives, in the order of :meth:`FlutterDerivatives.values_all`.
 ALL_NAMES = NAMES + EXTRA_NAMES
 INTERPOLATIONS = ("pchip", "cubic", "linear")
+EXTRAPOLATIONS = ("interpolant", "constant")
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,6 +69,10 @@ class FlutterDerivatives:
         parabola, through 2 the line), or straight lines.
     source : str, optional
         Where the numbers come from (free text, kept with the data).
+    extrapolation : {"interpolant", "constant"}, optional
+        Keyword only. What ``extrapolate=True`` does outside the measured range:
+        continue the interpolant (default), or hold the first and last values (the
+        IABSE TG3.1 benchmark's choice for its measured tables).
 
     Raises
     ------
@@ -108,6 +113,7 @@ class FlutterDerivatives:
     P4: np.ndarray | None = None
     P5: np.ndarray | None = None
     P6: np.ndarray | None = None
+    extrapolation: str = "interpolant"
     given: tuple[str, ...] = field(init=False)
     _interpolant: object = field(init=False, repr=False)
 
@@ -116,6 +122,7 @@ class FlutterDerivatives:
         if grid[0] <= 0:
             raise ValueError(f"U_red must be > 0, got U_red[0] = {_checks.show(grid[0])}")
         _checks.choice("interpolation", self.interpolation, INTERPOLATIONS)
+        _checks.choice("extrapolation", self.extrapolation, EXTRAPOLATIONS)
         if grid.size < 2:
             raise ValueError(f"U_red needs at least 2 points, got {grid.size}")
         object.__setattr__(self, "U_red", grid)
@@ -215,6 +222,8 @@ class FlutterDerivatives:
                     f"U_red = {_checks.show(x[bad].flat[0])} is outside the measured range "
                     f"[{lo:g}, {hi:g}]; pass extrapolate=True to extrapolate"
                 )
+        if self.extrapolation == "constant":
+            x = np.clip(x, lo, hi)
         f = self._interpolant or self._build()
         return np.moveaxis(np.asarray(f(x)), -1, 0)
 
@@ -226,7 +235,8 @@ class FlutterDerivatives:
             grid = np.array([grid[0], np.nextafter(grid[0], np.inf)])
             vals = np.repeat(vals, 2, axis=1)
         return FlutterDerivatives.from_array(
-            grid, vals, given=self.given, interpolation=self.interpolation, source=self.source
+            grid, vals, given=self.given, interpolation=self.interpolation, source=self.source,
+            extrapolation=self.extrapolation,
         )
 
 
