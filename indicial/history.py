@@ -71,7 +71,7 @@ from .loads import (
     INPUTS,
     as_load_model,
 )
-from .response import Response, check_forces, initial_state, time_grid
+from .records import Response, check_forces, initial_state, time_grid
 from .section import invert_mass
 from .structure import ModalStructure, as_structure
 
