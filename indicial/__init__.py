@@ -1,4 +1,4 @@
-"""indicial: aeroelastic analysis of bridge deck sections with indicial functions.
+"""indicial: aeroelastic analysis of bridge decks and full bridges with indicial functions.
 
 The public names are loaded lazily so that ``import indicial`` (and the command
 line's ``--help``) stays fast: python-control and SciPy are imported on first use.
@@ -12,6 +12,9 @@ __version__ = "0.1.0"
 
 _EXPORTS = {
     "Section": "section",
+    "Section3": "structure",
+    "ModalStructure": "structure",
+    "as_structure": "structure",
     "IndicialFunction": "functions",
     "theodorsen": "functions",
     "wagner": "functions",
