@@ -5,15 +5,22 @@ Subcommands come from :data:`COMMANDS`: each names a module that defines
 several subcommands, ``add_<name>_arguments`` and ``run_<name>``). Modules are imported only when
 their subcommand runs, so ``indicial --help`` does not import python-control.
 
-A user error (bad file, bad value) prints one line ``indicial: error: ...`` and
-exits with status 2; no traceback.
+A user error (bad file, bad value, a run too large for memory) prints one line
+``indicial <command>: error: ...`` and exits with status 2; no traceback. SIGTERM (and
+SIGHUP) are handled like SIGINT (Ctrl-C): the run stops, nothing half-written is left
+(:mod:`indicial._files`), and the status is 128 + the signal's number. A warning
+(an implausible air density, a run at rest) is one line ``indicial <command>:
+warning: ...``.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import signal
 import sys
+import warnings
 
 #: subcommand -> (module, one-line help)
 COMMANDS = {
@@ -54,6 +61,63 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Stopped(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised like Ctrl-C's KeyboardInterrupt."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _stop(signum, frame):
+    from . import _files
+
+    if _files.holding():  # files are being put in place: stop when they all are
+        _files.defer(signum)
+        return
+    if signum == signal.SIGINT:
+        raise KeyboardInterrupt
+    raise _Stopped(signum)
+
+
+@contextlib.contextmanager
+def _signals_as_interrupts():
+    """SIGINT raises KeyboardInterrupt, SIGTERM and SIGHUP :class:`_Stopped` (one too),
+    while inside; none of them while output files are put in place."""
+    previous = {}
+    for sig in (signal.SIGINT, getattr(signal, "SIGTERM", None),
+                getattr(signal, "SIGHUP", None)):
+        if sig is None:
+            continue
+        try:
+            previous[sig] = signal.signal(sig, _stop)
+        except (ValueError, OSError):  # not the main thread
+            pass
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+@contextlib.contextmanager
+def _one_line_warnings(prog: str):
+    """Warnings shown as ``<prog>: warning: <message>``, each once."""
+    shown = set()
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = str(message)
+        key = text.split(" = ", 1)[-1]  # a case file's 'key = v' and the engine's 'v'
+        if key in shown:
+            return
+        shown.add(key)
+        print(f"{prog}: warning: {text}", file=sys.stderr, flush=True)
+
+    with warnings.catch_warnings():
+        warnings.showwarning = show
+        yield
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -72,14 +136,30 @@ def main(argv: list[str] | None = None) -> int:
     sub = _Parser(prog=f"indicial {name}", description=help_)
     add(sub)
     args = sub.parse_args(argv[1:])
+    prog = f"indicial {name}"
     try:
-        return int(run(args) or 0)
+        with _signals_as_interrupts(), _one_line_warnings(prog):
+            return int(run(args) or 0)
     except (UserError, ValueError, OSError) as err:  # OSError: unwritable --out, disk full
-        print(f"indicial {name}: error: {err}", file=sys.stderr)
+        print(f"{prog}: error: {_one_line(err)}", file=sys.stderr)
         return 2
+    except MemoryError:
+        print(f"{prog}: error: out of memory; shorten the run (--t-end, --n-grid) or "
+              f"thin it (--keep-every)", file=sys.stderr)
+        return 2
+    except _Stopped as stop:
+        print(f"{prog}: stopped by signal {stop.signum}; no output was half-written",
+              file=sys.stderr)
+        return 128 + stop.signum
     except KeyboardInterrupt:
-        print(f"indicial {name}: interrupted", file=sys.stderr)
+        print(f"{prog}: interrupted; no output was half-written", file=sys.stderr)
         return 130
+
+
+def _one_line(err: BaseException) -> str:
+    """An error's message on one line (an OSError without a text gets its class)."""
+    text = " ".join(str(err).split()) or type(err).__name__
+    return text
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -13,7 +13,8 @@ Costa & Borri (2006), doi:10.1016/j.jweia.2006.06.004:
 The paper plots its models over the measured derivatives of Matsumoto et al. (1996),
 which it does not print; here the model curves are drawn over Theodorsen's flat
 plate (dashed) as the reference a reader knows. All derivatives are in Scanlan &
-Tomko's convention (the paper's ``H_i*`` are their negatives, ``shared/design/model.md``).
+Tomko's convention (the paper's ``H_i*`` are their negatives; see the conventions page
+of the documentation).
 The time histories are the recursive (state-space) solution, released from
 ``x0 = (y, alpha) = (2 mm, 0.01 rad)`` at rest (the paper does not give its initial
 conditions).
@@ -40,10 +41,13 @@ def _figure(nrows, ncols, size, **kwargs):
     return fig, fig.subplots(nrows, ncols, squeeze=False, **kwargs)
 
 
-def _save(fig, out: Path, name: str, files: list) -> None:
+def _save(fig, out: Path, name: str, files: list, batch=None) -> None:
     from . import _files
 
-    files.append(_files.save_figure(fig, out / name, dpi=110))
+    if batch is not None:
+        files.append(batch.figure(fig, out / name, dpi=110))
+    else:
+        files.append(_files.save_figure(fig, out / name, dpi=110))
 
 
 def _derivative_figure(models, names, title, U_red):
@@ -74,7 +78,8 @@ def _psd(response):
     return f, density
 
 
-def draw_figures(out, *, t_end: float = 8.0, dt: float = 1e-3, progress=None) -> list[Path]:
+def draw_figures(out, *, t_end: float = 8.0, dt: float = 1e-3, progress=None,
+                 batch=None) -> list[Path]:
     """Redraw the paper's Figs. 2-12 (except its sketch, Fig. 1) as PNG files.
 
     Parameters
@@ -87,6 +92,9 @@ def draw_figures(out, *, t_end: float = 8.0, dt: float = 1e-3, progress=None) ->
         Time step [s]; the paper's is 1 ms.
     progress : callable, optional
         Called with the name of each figure before it is drawn.
+    batch : indicial._files.Batch, optional
+        Stage the files in it (written when it is committed) instead of writing each
+        at once.
 
     Returns
     -------
@@ -103,7 +111,7 @@ def draw_figures(out, *, t_end: float = 8.0, dt: float = 1e-3, progress=None) ->
     from .commands import eigen_frequencies
     from .plotting import plot_indicial_functions, plot_psd, plot_response
 
-    out = _files.output_dir(out)
+    out = Path(out) if batch is not None else _files.output_dir(out)
     say = progress or (lambda name: None)
     files: list[Path] = []
     U_red = np.linspace(0.5, 16.0, 200)
@@ -114,15 +122,15 @@ def draw_figures(out, *, t_end: float = 8.0, dt: float = 1e-3, progress=None) ->
     for fig_no, names in ((2, H_NAMES), (3, A_NAMES)):
         fig = _derivative_figure([("indicial model, Tables 2-3", m12)], names,
                                  f"Fig. {fig_no}: B/D = 12.5", U_red)
-        _save(fig, out, f"fig{fig_no:02d}-derivatives-BD12.5.png", files)
+        _save(fig, out, f"fig{fig_no:02d}-derivatives-BD12.5.png", files, batch)
     say("Figs. 6-8: derivatives, B/D = 5")
     for fig_no, names in ((6, H_NAMES), (7, A_NAMES)):
         fig = _derivative_figure([("1 group, Tables 6-7", m5a)], names,
                                  f"Fig. {fig_no}: B/D = 5", U_red)
-        _save(fig, out, f"fig{fig_no:02d}-derivatives-BD5.png", files)
+        _save(fig, out, f"fig{fig_no:02d}-derivatives-BD5.png", files, batch)
     fig = _derivative_figure([("1 group, Tables 6-7", m5a), ("2 groups, Tables 8-9", m5b)],
                              A_NAMES, "Fig. 8: B/D = 5, two groups for the moment", U_red)
-    _save(fig, out, "fig08-derivatives-BD5-two-groups.png", files)
+    _save(fig, out, "fig08-derivatives-BD5-two-groups.png", files, batch)
 
     say("Fig. 9: moment indicial functions")
     fig, axes = _figure(1, 2, (9.0, 3.8), sharey=True)
@@ -131,7 +139,7 @@ def draw_figures(out, *, t_end: float = 8.0, dt: float = 1e-3, progress=None) ->
                                 ax, s_max=40.0)
         ax.set_title(f"B/D = 5, {label}", fontsize="medium")
     fig.suptitle("Fig. 9: moment indicial functions against Wagner's", fontsize="medium")
-    _save(fig, out, "fig09-indicial-functions.png", files)
+    _save(fig, out, "fig09-indicial-functions.png", files, batch)
 
     for fig_no, U in ((4, 11.69), (5, 15.54)):
         say(f"Fig. {fig_no}: B/D = 12.5 at U = {U} m/s")
@@ -145,7 +153,7 @@ def draw_figures(out, *, t_end: float = 8.0, dt: float = 1e-3, progress=None) ->
                              + ", ".join(f"{x:.2f}" for x in freqs) + " Hz", fontsize="small")
         fig.suptitle(f"Fig. {fig_no}: B/D = 12.5, U = {U} m/s (indicial model, Tables 2-3)",
                      fontsize="medium")
-        _save(fig, out, f"fig{fig_no:02d}-response-BD12.5-U{U}.png", files)
+        _save(fig, out, f"fig{fig_no:02d}-response-BD12.5-U{U}.png", files, batch)
 
     say("Figs. 10-12: B/D = 5 at U = 7.20 m/s, one and two groups")
     U = 7.20
@@ -158,7 +166,7 @@ def draw_figures(out, *, t_end: float = 8.0, dt: float = 1e-3, progress=None) ->
             ax.set_title(label, fontsize="medium")
         fig.suptitle(f"Fig. {fig_no}: {what} histories, B/D = 5, U = {U} m/s",
                      fontsize="medium")
-        _save(fig, out, f"fig{fig_no}-{what}-BD5-U{U}.png", files)
+        _save(fig, out, f"fig{fig_no}-{what}-BD5-U{U}.png", files, batch)
     fig, axes = _figure(1, 2, (10.0, 3.6))
     for ax, (label, model, r) in zip(axes[0], runs):
         f, p = _psd(r)
@@ -168,5 +176,5 @@ def draw_figures(out, *, t_end: float = 8.0, dt: float = 1e-3, progress=None) ->
         ax.set_title(f"{label}; dotted: eigen-frequencies "
                      + ", ".join(f"{x:.2f}" for x in freqs) + " Hz", fontsize="small")
     fig.suptitle(f"Fig. 12: PSD, B/D = 5, U = {U} m/s", fontsize="medium")
-    _save(fig, out, f"fig12-psd-BD5-U{U}.png", files)
+    _save(fig, out, f"fig12-psd-BD5-U{U}.png", files, batch)
     return files

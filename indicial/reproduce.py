@@ -137,13 +137,32 @@ def to_csv(rows: list[ReproducedRow]) -> str:
     return buf.getvalue()
 
 
+DEFAULT_OUT = "indicial-output/reproduce"
+#: the files a reproduce run writes besides its figures
+OUTPUTS = ("tables.csv", "tables.json", "figures")
+
+
+def _density(text: str) -> float:
+    """An argparse type: a finite number > 0."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not np.isfinite(x) or x <= 0:
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return x
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--out", default="indicial-output/reproduce",
-        help="folder for the tables (CSV, JSON) and figures (default: %(default)s)",
+        "--out", default=None,
+        help="folder for the tables (CSV, JSON), figures and a manifest.json (default: "
+             f"{DEFAULT_OUT}, or {DEFAULT_OUT}-2, ... beside an earlier result)",
     )
+    parser.add_argument("--force", action="store_true",
+                        help="replace an earlier result in --out (default: keep it)")
     parser.add_argument(
-        "--rho", type=float, default=presets.RHO,
+        "--rho", type=_density, default=presets.RHO,
         help="air density [kg/m^3] (default: %(default)s, which reproduces the paper)",
     )
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
@@ -152,18 +171,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import time
+
     from . import _files
 
-    out = _files.output_dir(args.out)
+    from . import _checks
+
+    started = time.time()
+    _checks.plausible_as("rho", "--rho", args.rho)
+    out = _files.claim(args.out or DEFAULT_OUT, names=OUTPUTS,
+                       force=getattr(args, "force", False), explicit=bool(args.out))
     rows = compute_tables(args.rho)
     data = {"rho": args.rho, "rows": [asdict(r) for r in rows]}
+    batch = _files.Batch()  # tables and figures appear together, or not at all
     if getattr(args, "figures", True):
         from .figures import draw_figures
 
         data["figures"] = [str(p) for p in draw_figures(
-            out / "figures", progress=lambda m: print(f"indicial reproduce: {m}", file=sys.stderr))]
-    _files.write_text(out / "tables.csv", to_csv(rows))
-    _files.write_json(out / "tables.json", data)
+            out / "figures", progress=lambda m: print(f"indicial reproduce: {m}", file=sys.stderr),
+            batch=batch)]
+    batch.text(out / "tables.csv", to_csv(rows))
+    batch.json(out / "tables.json", data)
+    options = {k: v for k, v in vars(args).items() if k != "json"}
+    _files.finish_run(batch, out, "reproduce", {"options": options}, started=started)
     if args.json:
         sys.stdout.write(_files.dumps_json(data))
     else:
