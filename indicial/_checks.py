@@ -315,3 +315,36 @@ def integer(name: str, value, *, minimum: int | None = None) -> int:
     if minimum is not None and n < minimum:
         raise ValueError(f"{name} must be >= {minimum}, got {show(value)}")
     return n
+
+
+class AtRestWarning(UserWarning):
+    """A run that starts at rest with no external forces: its response is zero."""
+
+
+def at_rest(x0, forces=None, *, what: str = "x0", stacklevel: int = 3) -> bool:
+    """Warn (:class:`AtRestWarning`) when a run can only stay at rest.
+
+    A linear system released from ``x0 = 0`` with no external forces (or forces that
+    are zero everywhere) stays at zero: the run would be a file of zeros.
+
+    Returns
+    -------
+    bool
+        Whether the run is at rest (the warning was issued).
+
+    Examples
+    --------
+    >>> import warnings
+    >>> from indicial._checks import at_rest
+    >>> at_rest((0.0, 0.01, 0.0, 0.0))
+    False
+    """
+    state = np.asarray(x0, dtype=float)
+    if np.any(state != 0.0):
+        return False
+    if forces is not None and np.any(np.asarray(forces) != 0.0):
+        return False
+    warnings.warn(f"{what} is zero and there are no external forces: the section stays at "
+                  f"rest and every output is zero (give an initial displacement)",
+                  AtRestWarning, stacklevel=stacklevel)
+    return True

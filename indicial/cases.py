@@ -40,6 +40,14 @@ file, the key, the value and what would be valid, in one line. The layout::
     dt = 0.001
     x0 = { y = 0.005, alpha = 0.01 }
 
+Theodorsen's flat plate in the time domain (:func:`indicial.thin_airfoil`: Wagner's
+function and the added-mass terms, about the section's elastic axis ``a``) is::
+
+    [model]
+    type = "thin_airfoil"
+    # added_mass = true             # optional: false drops the non-circulatory terms
+    # function = [[0.165, 0.0455], [0.335, 0.3]]   # optional: Wagner (R.T. Jones) default
+
 A general :class:`~indicial.LoadModel` is written as ``type = "general"`` with
 ``[[model.terms]]`` tables (``force``, ``input``, ``slope``, ``function``) and
 optional ``direct`` and ``rate`` 2 x 3 matrices. The paper's three decks ship as
@@ -73,7 +81,7 @@ SECTION_KEYS = {
     "x_alpha": (False, "centre of mass aft of the elastic axis [half-chords], in [-1, 1]"),
 }
 INDICIAL_FUNCTIONS = ("lift_heave", "lift_torsion", "moment_heave", "moment_torsion")
-MODEL_TYPES = ("indicial", "general")
+MODEL_TYPES = ("indicial", "general", "thin_airfoil")
 TOP_KEYS = ("name", "description", "rho", "section", "model", "derivatives", "flutter",
             "simulate")
 FLUTTER_KEYS = {
@@ -88,6 +96,7 @@ SIMULATE_KEYS = {
     "dt": "time step [s], > 0",
     "method": "'recursive' or 'history'",
     "x0": "initial state, a table of y, alpha, ydot, alphadot",
+    "keep_every": "keep every n-th step in the output, an integer >= 1",
 }
 X0_KEYS = ("y", "alpha", "ydot", "alphadot")
 
@@ -148,6 +157,14 @@ class _Reader:
 
     def fail(self, message: str):
         raise CaseError(f"{self.where}: {message}")
+
+    def plausible_rho(self, rho: float) -> None:
+        """A :class:`~indicial.PlausibilityWarning` for an air density outside 0.5-2."""
+        from . import _checks
+
+        lo, hi, unit, hint = _checks.RANGES["rho"]
+        _checks.plausible(f"{self.where}: key 'rho'", rho, lo, hi, hint, unit=unit,
+                          stacklevel=4)
 
     def table(self, data: dict, key: str, required: bool, what: str) -> dict | None:
         if key not in data:
@@ -257,12 +274,29 @@ class _Reader:
         except ValueError as err:
             self.fail(f"key '{name}' = {value!r} is not valid: {err}")
 
-    def model(self, data: dict):
+    def model(self, data: dict, section=None):
         kind = self.string(data, "model", "type", "the kind of load model", required=False,
                            options=MODEL_TYPES) or "indicial"
         if kind == "indicial":
             return self.indicial_model(data)
+        if kind == "thin_airfoil":
+            return self.thin_airfoil(data, section)
         return self.general_model(data)
+
+    def thin_airfoil(self, data: dict, section):
+        """Theodorsen's flat plate in the time domain (:func:`indicial.thin_airfoil`)."""
+        from .formulations import thin_airfoil
+
+        self.unknown(data, "model", ("type", "name", "function", "added_mass"))
+        added = data.get("added_mass", True)
+        if not isinstance(added, bool):
+            self.fail(f"key 'model.added_mass' must be true or false, got {_type_name(added)} "
+                      f"{added!r}")
+        function = (self.function(data["function"], "model.function") if "function" in data
+                    else None)
+        name = self.string(data, "model", "name", "a label") or ""
+        a = 0.0 if section is None else section.a  # the model's axis is the section's
+        return thin_airfoil(a, function, added_mass=added, name=name)
 
     def indicial_model(self, data: dict):
         from .loads import IndicialModel
@@ -303,13 +337,15 @@ class _Reader:
         for key in ("direct", "rate"):
             if key in data:
                 arr = data[key]
-                ok = (isinstance(arr, list) and len(arr) == 2
-                      and all(isinstance(r, list) and len(r) == 3 for r in arr)
+                ok = (isinstance(arr, list) and len(arr) in (2, 3)
+                      and all(isinstance(r, list) and len(r) == len(arr) + 1 for r in arr)
                       and all(isinstance(x, (int, float)) and not isinstance(x, bool)
                               for r in arr for x in r))
                 if not ok:
                     self.fail(f"key 'model.{key}' must be a 2 x 3 array of numbers (rows "
-                              f"lift, moment; columns {', '.join(INPUTS)}), got {arr!r}")
+                              f"lift, moment; columns {', '.join(INPUTS[:3])}) or 3 x 4 "
+                              f"(rows lift, moment, drag; columns {', '.join(INPUTS)}), "
+                              f"got {arr!r}")
                 matrices[key] = np.array(arr, dtype=float)
         name = self.string(data, "model", "name", "a label") or ""
         try:
@@ -380,6 +416,8 @@ class _Reader:
                 out[k] = self.string(table, key, k, what, options=options)
             elif k == "n_grid":
                 out[k] = self.integer(table, key, k, what, 3)
+            elif k == "keep_every":
+                out[k] = self.integer(table, key, k, what, 1)
             elif k == "x0":
                 x0 = table[k]
                 if not isinstance(x0, dict):
@@ -469,16 +507,18 @@ def parse_case(text: str, path=None) -> Case:
         reader.fail(f"key 'rho' = {rho!r} must be > 0 (air density [kg/m^3])")
     name = reader.string(data, "", "name", "a label") or (Path(path).stem if path else "")
     description = reader.string(data, "", "description", "a sentence") or ""
+    reader.plausible_rho(rho)
     section = reader.table(data, "section", False, "the structure")
     model = reader.table(data, "model", False, "the indicial load model")
     derivatives = reader.table(data, "derivatives", False, "flutter derivatives")
+    section = None if section is None else reader.section(section)
     return Case(
         path=Path(path) if path is not None else None,
         name=name,
         description=description,
         rho=rho,
-        section=None if section is None else reader.section(section),
-        model=None if model is None else reader.model(model),
+        section=section,
+        model=None if model is None else reader.model(model, section),
         derivatives=None if derivatives is None else reader.derivatives(derivatives),
         flutter=reader.options(data, "flutter", FLUTTER_KEYS),
         simulate=reader.options(data, "simulate", SIMULATE_KEYS),
@@ -638,9 +678,14 @@ def case_toml(*, rho: float, section=None, model=None, name: str = "",
         lines += ["", "[model]", 'type = "general"']
         if load.name:
             lines.append(f"name = {_toml_value(load.name)}")
-        lines.append(f"# rows lift, moment; columns {', '.join(INPUTS)}")
-        lines.append(f"direct = {_toml_value(load.direct.tolist())}")
-        lines.append(f"rate = {_toml_value(load.rate.tolist())}")
+        if load.is_three_component:
+            lines.append(f"# rows lift, moment, drag; columns {', '.join(INPUTS)}")
+            direct, rate = load.direct, load.rate
+        else:  # the 2-DoF model: no drag row, no lateral column
+            lines.append(f"# rows lift, moment; columns {', '.join(INPUTS[:3])}")
+            direct, rate = load.direct[:2, :3], load.rate[:2, :3]
+        lines.append(f"direct = {_toml_value(direct.tolist())}")
+        lines.append(f"rate = {_toml_value(rate.tolist())}")
         for t in load.terms:
             lines += ["", "[[model.terms]]", f"force = {_toml_value(t.force)}",
                       f"input = {_toml_value(t.input)}", f"slope = {_toml_value(t.slope)}",

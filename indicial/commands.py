@@ -1,9 +1,14 @@
 """The ``indicial flutter``, ``indicial simulate`` and ``indicial fit`` subcommands.
 
 Each subcommand reads a case file (:mod:`indicial.cases`; a path or the name of a
-shipped case), writes its results only into the folder given by ``--out``, prints a
-short summary (or, with ``--json``, one JSON document) on standard output and its
-progress on standard error. A bad input raises :class:`ValueError` or
+shipped case), writes its results only into the folder given by ``--out`` (default
+``indicial-output/<case file name>``), prints a short summary (or, with ``--json``,
+one JSON document) on standard output and its progress on standard error.
+
+The results of a run appear together, with a ``manifest.json`` (inputs, versions,
+time, files with SHA-256), or not at all (:mod:`indicial._files`). An earlier result
+is never replaced without ``--force``: with ``--out`` that is an error, and the
+default folder moves aside to ``<name>-2``, ``<name>-3``, ... A bad input raises :class:`ValueError` or
 :class:`~indicial.cli.UserError` with one line naming the file, key, value and what
 is valid; :func:`indicial.cli.main` prints it and exits with status 2.
 """
@@ -35,10 +40,13 @@ def _emit(args, data: dict, lines: list[str]) -> None:
         print("\n".join(lines))
 
 
-def _case(command: str, case_arg: str, need_section: bool = True):
+def _case(command: str, case_arg: str, need_section: bool = True, rho=None):
+    from . import _checks
     from .cli import UserError
     from .cases import read_case
 
+    if rho is not None:
+        _checks.plausible_as("rho", "--rho", rho)
     case = read_case(case_arg)
     if need_section and case.section is None:
         raise UserError(f"{case.path}: has no [section] table; 'indicial {command}' needs one")
@@ -52,17 +60,60 @@ def _figure(nrows: int, ncols: int, size, **kwargs):
     return fig, fig.subplots(nrows, ncols, squeeze=False, **kwargs)
 
 
-def _out(args, case) -> Path:
+#: the files each command writes into its folder (an earlier result is any of them)
+OUTPUTS = {
+    "flutter": ("flutter.json", "sweep.csv", "flutter.png"),
+    "simulate": ("response.json", "response.csv", "response.png"),
+    "fit": ("fit.json", "fit.png"),
+}
+
+
+def _out(args, case, command: str) -> Path:
+    """The output folder: ``--out``, else ``indicial-output/<case file's stem>``.
+
+    Named after the case *file*, not its ``name``: two files that share a name do
+    not share a folder. An earlier result is kept (:func:`indicial._files.claim`).
+    """
     from . import _files
 
-    return _files.output_dir(args.out if args.out else Path("indicial-output") / case.name)
+    names = OUTPUTS.get(command, ())
+    force = getattr(args, "force", False)
+    if args.out:
+        return _files.claim(args.out, names=names, force=force, explicit=True)
+    stem = Path(case.path).stem if case.path is not None else case.name
+    wanted = Path("indicial-output") / stem
+    out = _files.claim(wanted, names=names, force=force, explicit=False)
+    if out != wanted:
+        _progress(command, f"{wanted} holds an earlier result (kept; --force replaces it): "
+                           f"writing to {out}")
+    return out
+
+
+def _inputs(args, case=None) -> dict:
+    """What a run used, for its manifest: the options and the case file."""
+    options = {k: v for k, v in vars(args).items() if k not in ("json",)}
+    inputs = {"options": options}
+    if case is not None:
+        inputs.update(case_file=None if case.path is None else str(case.path),
+                      case_name=case.name)
+    return inputs
+
+
+def _finish(batch, out: Path, command: str, inputs: dict, started: float) -> list[Path]:
+    from . import _files
+
+    _files.finish_run(batch, out, command, inputs, started=started)
+    return [*batch.written]
 
 
 def _add_common(parser: argparse.ArgumentParser, what: str) -> None:
     parser.add_argument(
         "--out", default=None,
-        help=f"folder for the {what} (default: indicial-output/<case name>)",
+        help=f"folder for the {what} and a manifest.json (default: "
+             f"indicial-output/<case file name>, or <name>-2, ... beside an earlier result)",
     )
+    parser.add_argument("--force", action="store_true",
+                        help="replace an earlier result in --out (default: keep it)")
     parser.add_argument("--json", action="store_true",
                         help="print one JSON document instead of a summary")
 
@@ -76,6 +127,17 @@ def _positive(text: str) -> float:
     if not np.isfinite(x) or x <= 0:
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
     return x
+
+
+def _count(text: str) -> int:
+    """An argparse type: a whole number, also written as ``2e3``."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+    if not np.isfinite(x) or x != int(x):
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}")
+    return int(x)
 
 
 # --------------------------------------------------------------------------- flutter
@@ -94,7 +156,7 @@ def add_flutter_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--U-max", dest="U_max", type=_positive, default=None,
                         help="upper end of the search [m/s] (default: the case's, else "
                              "30 f_max B)")
-    parser.add_argument("--n-grid", dest="n_grid", type=int, default=None,
+    parser.add_argument("--n-grid", dest="n_grid", type=_count, default=None,
                         help="wind speeds of the sweep (default: the case's, else 200)")
     parser.add_argument("--rho", type=_positive, default=None,
                         help="air density [kg/m^3] (default: the case's)")
@@ -188,9 +250,13 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
                         f"indicial model (use --method p-k with [derivatives])")
     if method == "p-k" and case.model is None and case.derivatives is None:
         raise UserError(f"{where}: has neither [model] nor [derivatives]; p-k needs one")
+    from ._memory import check_flutter
+
     rho = case.rho if rho is None else rho
     U_max = U_max or case.flutter.get("U_max") or _default_U_max(case.section)
+    n_from = "--n-grid" if n_grid else f"{where}: flutter.n_grid"
     n_grid = n_grid or case.flutter.get("n_grid") or 200
+    check_flutter(n_grid, name=n_from)
     say = progress or (lambda message: None)
     results = []
     if method in ("state-space", "both"):
@@ -213,10 +279,15 @@ def run_flutter(args: argparse.Namespace) -> int:
     from . import _files
     from .plotting import focus_damping, plot_flutter
 
-    case = _case("flutter", args.case)
+    from ._memory import check_flutter
+
+    started = time.time()
+    case = _case("flutter", args.case, rho=args.rho)
     if args.n_grid is not None and args.n_grid < 3:
         raise ValueError(f"--n-grid must be an integer >= 3, got {args.n_grid}")
-    out = _out(args, case)
+    if args.n_grid is not None:
+        check_flutter(args.n_grid, name="--n-grid")
+    out = _out(args, case, "flutter")
     t0 = time.perf_counter()
     results = flutter_case(case, args.method, args.U_max, args.n_grid, args.rho,
                            progress=lambda m: _progress("flutter", m))
@@ -228,17 +299,19 @@ def run_flutter(args: argparse.Namespace) -> int:
     focus_damping(axes[1, 0], results)
     axes[0, 0].set_title(f"{case.name}: {case.description}" if case.description else case.name,
                          fontsize="small")
+    batch = _files.Batch()
     files = [
-        _files.save_figure(fig, out / "flutter.png", dpi=120),
-        _files.write_text(out / "sweep.csv", _sweep_csv(results)),
+        batch.figure(fig, out / "flutter.png", dpi=120),
+        batch.text(out / "sweep.csv", _sweep_csv(results)),
     ]
     data = {
         "case": case.name, "file": str(case.path), "rho": args.rho or case.rho,
         "results": [_result_dict(r) for r in results], "units": RESULT_UNITS,
     }
-    files.append(out / "flutter.json")
+    files += [out / "flutter.json", out / _files.MANIFEST]
     data["files"] = [str(f) for f in files]
-    _files.write_json(out / "flutter.json", data)
+    batch.json(out / "flutter.json", data)
+    _finish(batch, out, "flutter", _inputs(args, case), started)
     lines = [f"{case.name}: {case.description}" if case.description else case.name]
     for r in results:
         searched = f"(searched U = {r.U_range[0]:.4g} to {r.U_range[1]:.4g} m/s)"
@@ -271,9 +344,30 @@ def add_simulate_arguments(parser: argparse.ArgumentParser) -> None:
                         help="recursive: the state-space model stepped exactly (fast); "
                              "history: the paper's full-history convolution, O(n^2) "
                              "(default: the case's, else recursive)")
+    parser.add_argument("--x0", nargs="+", type=_number, default=None, metavar="X",
+                        help="initial state: heave [m] and torsion [rad], optionally their "
+                             "rates [m/s] [rad/s] (default: the case's [simulate] x0)")
+    parser.add_argument("--keep-every", dest="keep_every", type=_count, default=None,
+                        metavar="N", help="keep every N-th step in the output (recursive "
+                                          "solver; default: the case's, else 1)")
     parser.add_argument("--rho", type=_positive, default=None,
                         help="air density [kg/m^3] (default: the case's)")
     _add_common(parser, "results (response.csv, response.json, response.png)")
+
+
+def _number(text: str) -> float:
+    """An argparse type: a finite number (of either sign)."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not np.isfinite(x):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+    return x
+
+
+#: the most samples ``indicial simulate`` writes (response.csv is ~150 bytes a sample)
+MAX_SAMPLES = 2_000_000
 
 
 #: a complex pole pair of ``A(U)`` counts as a mode (listed, marked on the PSD) only
@@ -323,15 +417,17 @@ def _response_csv(r) -> str:
 MIN_SAMPLES = 8
 
 
-def simulate_settings(case, U=None, t_end=None, dt=None, method=None) -> dict:
+def simulate_settings(case, U=None, t_end=None, dt=None, method=None, x0=None,
+                      keep_every=None) -> dict:
     """The settings of a run: the arguments, else the case's ``[simulate]``, else defaults.
 
     Raises
     ------
     UserError
-        If no wind speed is given anywhere, or ``t_end`` is shorter than
-        ``MIN_SAMPLES - 1`` steps of ``dt``; the message names where each came from
-        (option, case file key or default).
+        If no wind speed is given anywhere, ``t_end`` is shorter than
+        ``MIN_SAMPLES - 1`` steps of ``dt``, the run would keep more than
+        :data:`MAX_SAMPLES` samples, or ``x0`` has not 2 or 4 entries; the message
+        names where each came from (option, case file key or default).
     """
     from .cli import UserError
 
@@ -355,13 +451,38 @@ def simulate_settings(case, U=None, t_end=None, dt=None, method=None) -> dict:
             f"least {MIN_SAMPLES} samples, so t_end >= {(MIN_SAMPLES - 1) * dt:g} s "
             f"(or a smaller dt)"
         )
-    x0 = opts.get("x0", {})
+    method = method or opts.get("method", "recursive")
+    keep, keep_from = (keep_every, "--keep-every") if keep_every is not None else (
+        opts.get("keep_every", 1), f"{case.path}: simulate.keep_every")
+    if keep < 1:
+        raise UserError(f"{keep_from} must be an integer >= 1, got {keep}")
+    n_steps = int(np.floor(t_end / dt + 1e-6))
+    kept = n_steps // keep + 1
+    if kept > MAX_SAMPLES:
+        fit = -(-(n_steps + 1) // MAX_SAMPLES)
+        option = ("--keep-every {fit}, " if method != "history" else "").format(fit=fit)
+        raise UserError(
+            f"{t_from} = {t_end:g} s at {dt_from} = {dt:g} s would write {kept:.3g} samples; "
+            f"'indicial simulate' writes at most {MAX_SAMPLES:.3g} (response.csv of about "
+            f"{MAX_SAMPLES * 150 / 1e6:.0f} MB): give {option}a larger --dt or a shorter "
+            f"--t-end, or use indicial.stream() in Python"
+        )
+    if x0 is not None:
+        if len(x0) not in (2, 4):
+            raise UserError(f"--x0 takes 2 numbers (heave [m], torsion [rad]) or 4 (and "
+                            f"their rates [m/s], [rad/s]), got {len(x0)}: "
+                            f"{' '.join(map(repr, x0))}")
+        state = [float(v) for v in x0] + [0.0] * (4 - len(x0))
+    else:
+        table = opts.get("x0", {})
+        state = [float(table.get(k, 0.0)) for k in ("y", "alpha", "ydot", "alphadot")]
     return {
         "U": float(U),
         "t_end": t_end,
         "dt": dt,
-        "method": method or opts.get("method", "recursive"),
-        "x0": [float(x0.get(k, 0.0)) for k in ("y", "alpha", "ydot", "alphadot")],
+        "method": method,
+        "x0": state,
+        "keep_every": int(keep),
     }
 
 
@@ -370,30 +491,48 @@ def run_simulate(args: argparse.Namespace) -> int:
     from .cli import UserError
     from .response import simulate
 
-    case = _case("simulate", args.case)
+    from ._checks import at_rest
+
+    started = time.time()
+    case = _case("simulate", args.case, rho=args.rho)
     if case.model is None:
+        hint = (" (for Theodorsen's flat plate add [model] type = \"thin_airfoil\")"
+                if case.derivatives is not None else "")
         raise UserError(f"{case.path}: has no [model] table; 'indicial simulate' needs an "
-                        f"indicial model")
-    settings = simulate_settings(case, args.U, args.t_end, args.dt, args.method)
+                        f"indicial model{hint}")
+    settings = simulate_settings(case, args.U, args.t_end, args.dt, args.method, args.x0,
+                                 args.keep_every)
     rho = args.rho or case.rho
-    out = _out(args, case)
+    if settings["method"] == "history" and settings["keep_every"] != 1:
+        raise UserError("--keep-every applies to the recursive solver only, not to "
+                        "--method history")
+    from ._memory import check_simulate
+
+    check_simulate(settings["t_end"], settings["dt"], settings["method"],
+                   keep_every=settings["keep_every"])
+    if at_rest(settings["x0"], what="the initial state x0"):
+        pass  # warned; the run goes on (a user may want the file of zeros)
+    out = _out(args, case, "simulate")
     n_steps = int(settings["t_end"] / settings["dt"])
     cost = " (full-history convolution, cost grows as n^2)" if settings["method"] == "history" \
         else ""
     _progress("simulate", f"{settings['method']} solver, U = {settings['U']:g} m/s, "
                           f"{n_steps} steps of {settings['dt']:g} s{cost}")
     t0 = time.perf_counter()
+    keep = {"keep_every": settings["keep_every"]} if settings["keep_every"] != 1 else {}
     r = simulate(case.section, case.model, settings["U"], rho, settings["t_end"],
-                 settings["dt"], x0=settings["x0"], method=settings["method"])
+                 settings["dt"], x0=settings["x0"], method=settings["method"], **keep)
     elapsed = time.perf_counter() - t0
     _progress("simulate", f"done in {elapsed:.2f} s; writing")
     modes = eigen_modes(case.section, case.model, settings["U"], rho)
     freqs = [f for f, _ in modes]
     peaks, resolution, fig = _response_figure(case, r, freqs)
+    batch = _files.Batch()
     files = [
-        _files.write_text(out / "response.csv", _response_csv(r)),
-        _files.save_figure(fig, out / "response.png", dpi=120),
+        batch.text(out / "response.csv", _response_csv(r)),
+        batch.figure(fig, out / "response.png", dpi=120),
         out / "response.json",
+        out / _files.MANIFEST,
     ]
     data = {
         "case": case.name, "file": str(case.path), "rho": rho, **settings,
@@ -411,7 +550,8 @@ def run_simulate(args: argparse.Namespace) -> int:
                   "psd_peak_frequency": "Hz", "psd_resolution": "Hz",
                   "eigen_frequencies": "Hz", "eigen_damping_ratios": "-"},
     }
-    _files.write_json(out / "response.json", data)
+    batch.json(out / "response.json", data)
+    _finish(batch, out, "simulate", _inputs(args, case), started)
     lines = [
         f"{case.name}: {settings['method']} response at U = {settings['U']:g} m/s, "
         f"{len(r)} samples in {elapsed:.2f} s",
@@ -561,27 +701,35 @@ def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
                         help="air density written into the case file [kg/m^3] (default: "
                              "the --section case's, else 1.25)")
     parser.add_argument("--out", default=None,
-                        help="folder for the fitted case files, fit.json and fit.png "
-                             "(default: indicial-output/fit-<data file name>)")
+                        help="folder for the fitted case files, fit.json, fit.png and a "
+                             "manifest.json (default: indicial-output/fit-<data file name>, "
+                             "or fit-<name>-2, ... beside an earlier result)")
+    parser.add_argument("--force", action="store_true",
+                        help="replace an earlier result in --out (default: keep it; a "
+                             "fitted case file may have been edited)")
     parser.add_argument("--json", action="store_true",
                         help="print one JSON document instead of a summary")
 
 
 def run_fit(args: argparse.Namespace) -> int:
     from . import _files
-    from .cases import write_case
+    from .cases import case_toml
     from .flutter import flutter_onset
     from .identify import fit_indicial
     from .io import read_flutter_derivatives
     from .plotting import plot_derivatives
 
+    started = time.time()
     candidates = [parse_groups(g) for g in args.groups]
     if args.n_starts < 1:
         raise ValueError(f"--n-starts must be an integer >= 1, got {args.n_starts}")
     data = read_flutter_derivatives(args.data)
     section_case = _case("fit", args.section) if args.section else None
     rho = args.rho or (section_case.rho if section_case else 1.25)
-    out = _files.output_dir(args.out or Path("indicial-output") / f"fit-{Path(args.data).stem}")
+    names = (*OUTPUTS["fit"], *(f"model-groups-{_groups_label(g)}.toml" for g in candidates))
+    out = _files.claim(args.out or Path("indicial-output") / f"fit-{Path(args.data).stem}",
+                       names=names, force=args.force, explicit=bool(args.out))
+    batch = _files.Batch()
     fig, axes = _figure(4, 2, (9.0, 11.0))
     panels = axes.T.ravel()  # left column H1-H4, right column A1-A4 (paper Figs. 2-3)
     fits, files, lines = [], [], [f"{args.data}: {len(data)} reduced velocities, U_red in "
@@ -605,10 +753,11 @@ def run_fit(args: argparse.Namespace) -> int:
             + ("" if section_case else "Add a [section] table to use it with 'indicial "
                "flutter' or 'indicial simulate'.\n")
         )
-        write_case(path, rho=rho, section=section_case.section if section_case else None,
-                   model=fit.model, name=f"fit-{Path(args.data).stem}-groups-{label}",
-                   description=f"fitted to {Path(args.data).name}, groups {label}",
-                   comments=comments)
+        batch.text(path, case_toml(
+            rho=rho, section=section_case.section if section_case else None, model=fit.model,
+            name=f"fit-{Path(args.data).stem}-groups-{label}",
+            description=f"fitted to {Path(args.data).name}, groups {label}",
+            comments=comments))
         files.append(path)
         plot_derivatives(fit.model, None, panels, names=("H1", "H2", "H3", "H4", "A1", "A2",
                                                          "A3", "A4"),
@@ -634,12 +783,17 @@ def run_fit(args: argparse.Namespace) -> int:
                      measured_label="data")
     fig.suptitle(f"{Path(args.data).name}: {data.source}\nplotted in Scanlan & Tomko's "
                  f"convention against U/(f B)", fontsize="small")
-    files.append(_files.save_figure(fig, out / "fit.png", dpi=110))
-    files.append(out / "fit.json")
+    files.append(batch.figure(fig, out / "fit.png", dpi=110))
+    files += [out / "fit.json", out / _files.MANIFEST]
     result = {"data": str(args.data), "source": data.source, "rho": rho,
               "section": args.section, "fits": fits, "files": [str(f) for f in files],
               "units": {"rho": "kg/m^3", "seconds": "s", "onset": RESULT_UNITS}}
-    _files.write_json(out / "fit.json", result)
+    batch.json(out / "fit.json", result)
+    inputs = _inputs(args)
+    inputs["data_file"] = str(args.data)
+    if section_case is not None:
+        inputs["case_file"] = str(section_case.path)
+    _finish(batch, out, "fit", inputs, started)
     lines.append(f"wrote {', '.join(str(f) for f in files)}")
     _emit(args, result, lines)
     return 0

@@ -60,8 +60,10 @@ def test_shipped_cases_are_the_papers_tables(name, section, model):
     ("bluff-flat-plate", presets.BLUFF_SECTION),
 ])
 def test_flat_plate_cases(name, section):
+    """Flat-plate derivatives for p-k (row a) and Theodorsen's time-domain model."""
     case = read_case(name)
-    assert case.section == section and case.model is None
+    assert case.section == section and case.flutter["method"] == "p-k"
+    assert case.model.name.startswith("thin airfoil") and case.simulate["U"] > 0
     # Theodorsen's H1* = -2 pi F / K -> -U_red as U_red -> inf (F -> 1): check one value
     # against the closed form of flat_plate_derivatives on the same point
     from indicial import flat_plate_derivatives
@@ -162,3 +164,64 @@ def test_errors_name_file_key_value_and_what_is_valid(text, expected, tmp_path):
 def test_unknown_case_name_lists_the_shipped_ones():
     with pytest.raises(CaseError, match="shipped case: bluff-1, bluff-2"):
         read_case("no-such-deck")
+
+
+# ----------------------------------------------------------------- thin airfoil (issue 13 item 10)
+
+_SECTION = """
+rho = 1.25
+[section]
+m = 3.81
+I = 0.037
+f_heave = 5.87
+f_torsion = 8.30
+zeta_heave = 0.0018
+zeta_torsion = 0.0028
+B = 0.375
+a = {a}
+"""
+
+
+def test_thin_airfoil_model_is_theodorsens_about_the_sections_axis():
+    """[model] type = "thin_airfoil" was refused; it is indicial.thin_airfoil(a=section.a)."""
+    from indicial import thin_airfoil
+    from indicial.cases import parse_case
+
+    case = parse_case(_SECTION.format(a=-0.2) + '[model]\ntype = "thin_airfoil"\n')
+    ref = thin_airfoil(a=-0.2)
+    assert case.model.elastic_axis == -0.2
+    assert case.model.terms == ref.terms
+    np.testing.assert_array_equal(case.model.rate, ref.rate)
+    quasi = parse_case(_SECTION.format(a=0.0)
+                       + '[model]\ntype = "thin_airfoil"\nadded_mass = false\n').model
+    assert not quasi.rate.any()
+
+
+@pytest.mark.parametrize("extra, match", [
+    ("added_mass = 1", r"key 'model.added_mass' must be true or false, got integer 1"),
+    ("CL_slope = 6.0", r"unknown key 'model.CL_slope'; valid keys are type, name, function"),
+    ("function = [[0.5]]", r"key 'model.function' entry 0 must be a pair"),
+])
+def test_thin_airfoil_bad_keys_are_one_line(extra, match):
+    from indicial.cases import CaseError, parse_case
+
+    with pytest.raises(CaseError, match=match):
+        parse_case(_SECTION.format(a=0.0) + f'[model]\ntype = "thin_airfoil"\n{extra}\n')
+
+
+def test_case_rho_outside_air_warns_naming_the_file_key():
+    from indicial import PlausibilityWarning
+    from indicial.cases import parse_case
+
+    with pytest.warns(PlausibilityWarning, match=r"deck.toml: key 'rho' = 1250 kg/m\^3 is "
+                                                 r"outside the plausible range"):
+        parse_case(_SECTION.format(a=0.0).replace("rho = 1.25", "rho = 1250.0"), "deck.toml")
+
+
+def test_keep_every_is_a_simulate_key():
+    from indicial.cases import CaseError, parse_case
+
+    case = parse_case(_SECTION.format(a=0.0) + "[simulate]\nkeep_every = 10\n")
+    assert case.simulate["keep_every"] == 10
+    with pytest.raises(CaseError, match=r"simulate.keep_every' must be an integer >= 1"):
+        parse_case(_SECTION.format(a=0.0) + "[simulate]\nkeep_every = 0\n")

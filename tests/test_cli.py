@@ -275,13 +275,13 @@ def test_fit_png_is_titled_with_the_data_file_and_convention(tmp_path, monkeypat
     fd = presets.BLUFF_MODEL_1.derivatives(np.linspace(2.0, 12.0, 8))
     fd = type(fd).from_array(fd.U_red, fd.as_array(), source="Tables 6-7 model")
     data_file = write_flutter_derivatives(tmp_path / "bluff.csv", fd, convention="ntnu")
-    saved, save = {}, _files.save_figure
+    saved, save = {}, _files.Batch.figure
 
-    def keep(fig, path, **kwargs):
+    def keep(self, fig, path, **kwargs):
         saved[path.name] = fig
-        return save(fig, path, **kwargs)
+        return save(self, fig, path, **kwargs)
 
-    monkeypatch.setattr(_files, "save_figure", keep)
+    monkeypatch.setattr(_files.Batch, "figure", keep)
     assert main(["fit", str(data_file), "--n-starts", "1", "--out", str(tmp_path / "o")]) == 0
     title = saved["fit.png"]._suptitle.get_text()
     assert title.startswith("bluff.csv: Tables 6-7 model (converted from the ntnu convention")
@@ -319,3 +319,83 @@ def test_fit_summary_flags_a_model_the_data_do_not_identify(tmp_path, capsys):
     assert one["identified"] and not one["flags"]
     assert not three["identified"] and three["flags"]
     assert text.count("not identified:") == 1
+
+
+# ----------------------------------------------------------------- issue 13 items 9-11
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["simulate", "streamlined", "--t-end", "1e5"],
+     "indicial simulate: error: --t-end = 100000 s at "),
+    (["simulate", "streamlined", "--t-end", "1e5", "--method", "history"],
+     "indicial simulate: error: --t-end = 100000 s at "),
+    (["simulate", "streamlined", "--t-end", "3000", "--keep-every", "2", "--method", "history"],
+     "indicial simulate: error: --keep-every applies to the recursive solver only"),
+    (["simulate", "streamlined", "--t-end", "1500", "--method", "history"],
+     "indicial simulate: error: t_end / dt = 1.5e+06 steps of the full-history solver"),
+    (["flutter", "streamlined", "--n-grid", "3e8"],
+     "indicial flutter: error: --n-grid = 3e+08 wind speeds is more than a sweep may have"),
+    (["flutter", "streamlined", "--n-grid", "2.5"],
+     "indicial flutter: error: argument --n-grid: must be an integer, got '2.5'"),
+    (["simulate", "streamlined", "--x0", "0.01", "0.02", "0.0"],
+     "indicial simulate: error: --x0 takes 2 numbers"),
+])
+def test_oversized_runs_end_in_one_line(argv, expected, tmp_path, capsys):
+    """Issue 13: `simulate --t-end 1e5` and `flutter --n-grid 3e8` ended in tracebacks."""
+    from indicial.cli import main
+
+    t0 = __import__("time").perf_counter()
+    try:
+        status = main([*argv, "--out", str(tmp_path / "o")])
+    except SystemExit as stop:  # argparse's own errors
+        status = stop.code
+    assert status == 2
+    err = capsys.readouterr().err
+    assert err.startswith(expected) and len(err.strip().splitlines()) == 1, err
+    assert __import__("time").perf_counter() - t0 < 10.0  # refused, not attempted
+    assert not (tmp_path / "o").exists()
+
+
+def test_keep_every_fits_a_long_run(tmp_path, capsys):
+    from indicial.cli import main
+
+    assert main(["simulate", "streamlined", "--t-end", "40", "--keep-every", "10", "--json",
+                 "--out", str(tmp_path / "o")]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["keep_every"] == 10 and data["n_samples"] == 4001
+
+
+def test_x0_option_and_a_warning_for_a_run_at_rest(tmp_path):
+    """--x0 sets the initial state; a zero one gives a one-line warning (issue 13 item 11)."""
+    out = indicial("simulate", "streamlined", "--t-end", "1", "--x0", "0", "-0.02", "--json",
+                   "--out", tmp_path / "a")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["x0"] == [0.0, -0.02, 0.0, 0.0] and data["max_abs"]["alpha"] == 0.02
+    assert "warning" not in out.stderr
+    out = indicial("simulate", "streamlined", "--t-end", "1", "--x0", "0", "0", "--json",
+                   "--out", tmp_path / "b")
+    assert out.returncode == 0, out.stderr
+    warnings = [line for line in out.stderr.splitlines() if "warning" in line]
+    assert warnings == ["indicial simulate: warning: the initial state x0 is zero and there "
+                        "are no external forces: the section stays at rest and every output "
+                        "is zero (give an initial displacement)"]
+
+
+@pytest.mark.parametrize("name", ["streamlined-flat-plate", "bluff-flat-plate"])
+def test_flat_plate_cases_simulate(name, tmp_path):
+    """Issue 13 item 10: `indicial simulate streamlined-flat-plate` failed."""
+    out = indicial("simulate", name, "--json", "--out", tmp_path / "o")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["max_abs"]["alpha"] > 0 and data["final_abs"]["alpha"] < 0.01  # decays
+
+
+def test_implausible_rho_warns_once_in_one_line(tmp_path):
+    out = indicial("flutter", "streamlined", "--rho", "1250", "--n-grid", "20", "--out",
+                   tmp_path / "o")
+    warnings = [line for line in out.stderr.splitlines() if ": warning:" in line]
+    assert len(warnings) == 1 and warnings[0].startswith(
+        "indicial flutter: warning: --rho = 1250 kg/m^3 is outside the plausible range"), \
+        out.stderr
+    assert "Traceback" not in out.stderr
