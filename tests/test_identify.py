@@ -201,13 +201,15 @@ def test_max_nfev_limits_every_start():
     Before, with several starts each was screened for ``screen_nfev`` = 60 evaluations
     whatever ``max_nfev`` said (measured: 402 evaluations and a converged fit for four
     starts and max_nfev = 5). Each start costs one check of its residuals plus at most
-    ``max_nfev`` residuals and as many Jacobians.
+    ``max_nfev`` residuals and as many Jacobians (the screening grid's linear solves
+    are counted in ``n_screened``). The separable fit converges on these exact data
+    in 5 evaluations from its screened start (measured), so the budget here is 3.
     """
     data = presets.BLUFF_MODEL_2.derivatives(np.linspace(1.0, 20.0, 16))
     for n_starts in (1, 4):
         fit = fit_indicial(data, groups_of(presets.BLUFF_MODEL_2), n_starts=n_starts,
-                           max_nfev=5)
-        assert fit.n_evaluations <= n_starts * (1 + 2 * 5)
+                           max_nfev=3)
+        assert fit.n_evaluations <= n_starts * (1 + 2 * 3)
         assert not fit.converged and "maximum number of function evaluations" in fit.message
     # a budget larger than the screening one lets the best start go on to convergence
     fit = fit_indicial(data, groups_of(presets.BLUFF_MODEL_2), n_starts=4, max_nfev=500)
@@ -452,3 +454,57 @@ def test_model_that_breaks_at_the_start_is_refused():
 
     with pytest.raises(ValueError, match="not finite at start 0"):
         fit_load_model(data, lambda x: replace(model, CL_slope=x[0]), [1.0], predict=predict)
+
+
+# ------------------------------------------------------ separable fit, sensitivity
+
+
+def test_separable_jacobian_matches_central_differences():
+    """The Golub-Pereyra Jacobian of the projected residual (identify._Separable)
+    against central differences of the residual itself, step 1e-6 in log b, on noisy
+    data (5 %) so that the residual, and its second term, are not zero."""
+    from indicial.identify import _groups, _Layout, _scales, _Separable
+
+    U = np.linspace(1.0, 20.0, 12)
+    d = presets.BLUFF_MODEL_2.derivatives(U).as_array()
+    d = d * (1 + 0.05 * np.random.default_rng(0).standard_normal(d.shape))
+    for held in (None, -0.74):
+        layout = _Layout(_groups(2), None, held)
+        factor = np.ones((8, 12)) / _scales(d)[:, None]
+        for force in ("lift", "moment"):
+            problem = _Separable(layout, force, d, factor, U)
+            theta = np.log([0.1, 0.7, 0.3, 2.0])
+            J = problem.jacobian(theta)
+            h = 1e-6
+            Jn = np.column_stack([
+                (problem.residuals(theta + h * e) - problem.residuals(theta - h * e)) / (2 * h)
+                for e in np.eye(4)
+            ])
+            assert np.abs(J - Jn).max() < 1e-6 * np.abs(Jn).max()
+
+
+@pytest.mark.parametrize("key", ["streamlined", "bluff-2"])
+def test_onset_sensitivity_matches_finite_differences(key):
+    """dU_crit/dX_j from the eigenvalue perturbation (onset_sensitivity) against central
+    differences of eigen_flutter itself, each derivative shifted by +-1e-3 of its RMS
+    at every reduced velocity (the same interpolation, so the shift is the same at
+    every reduced velocity); the p-k onsets at rtol 1e-10."""
+    from indicial.identify import onset_sensitivity
+
+    section, model = CASES[key]
+    U = np.linspace(1.0, 20.0, 40)
+    fd = model.derivatives(U)
+    ref = eigen_flutter(section, fd, RHO, rtol=1e-10)
+    s = onset_sensitivity(section, fd, RHO, ref)
+    d = fd.as_array()
+    largest = max(abs(v) for v in s.absolute.values())
+    for i, name in enumerate(NAMES):
+        h = 1e-3 * np.sqrt(np.mean(d[i] ** 2))
+        onsets = []
+        for sign in (1, -1):
+            shifted = d.copy()
+            shifted[i] += sign * h
+            table = FlutterDerivatives.from_array(U, shifted, interpolation=fd.interpolation)
+            onsets.append(eigen_flutter(section, table, RHO, rtol=1e-10).U)
+        fd_value = (onsets[0] - onsets[1]) / (2 * h)
+        assert s.absolute[name] == pytest.approx(fd_value, rel=1e-3, abs=1e-4 * largest), name
