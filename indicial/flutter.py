@@ -339,18 +339,23 @@ def flutter_onset(
 
 
 def _branch_of(st, lam_c, q, sweep, tracks, i):
-    """The tracked branch that the critical eigenvalue belongs to (None if none)."""
-    if tracks is None:  # no tracking: the mode that dominates the critical shape
+    """The tracked branch that the critical eigenvalue belongs to (None if none).
+
+    Among the branches that are unstable at the first unstable grid point ``i``, the
+    one nearest the critical eigenvalue; without tracking, the dominant mode.
+    """
+    if tracks is None:
         return st.branches[int(np.argmax(_participation(st, q)))]
     col = tracks[:, i]
     ok = np.isfinite(col)
-    if not ok.any():
+    unstable = ok & (sweep.damping[:, i] < 0)
+    pool = unstable if unstable.any() else ok
+    if not pool.any():
         return None
-    d = np.where(ok, np.abs(np.where(ok, col, 0) - lam_c), np.inf)
+    d = np.where(pool, np.abs(np.where(pool, col, 0) - lam_c), np.inf)
     b = int(np.argmin(d))
-    # the root must be close to that branch's (relative to the branch spacing)
-    scale = max(abs(lam_c), 1e-300)
-    return st.branches[b] if d[b] <= 0.25 * scale else None
+    # the root must be close to that branch's (relative to its size)
+    return st.branches[b] if d[b] <= 0.25 * max(abs(lam_c), 1e-300) else None
 
 
 def _mac(a, b) -> np.ndarray:
