@@ -348,3 +348,35 @@ def at_rest(x0, forces=None, *, what: str = "x0", stacklevel: int = 3) -> bool:
                   f"rest and every output is zero (give an initial displacement)",
                   AtRestWarning, stacklevel=stacklevel)
     return True
+
+
+def load_model(name: str, model, function: str):
+    """Refuse flutter derivatives where an indicial load model is needed, saying what to use.
+
+    A :class:`~indicial.FlutterDerivatives` describes the loads in the frequency
+    domain only; ``flutter_onset``, ``simulate`` and ``time_domain_onset`` need the
+    time-domain model (anything with ``as_load_model()``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from indicial import flat_plate_derivatives
+    >>> from indicial._checks import load_model
+    >>> load_model("model", flat_plate_derivatives(np.linspace(1, 10, 5)), "flutter_onset")
+    Traceback (most recent call last):
+    ...
+    ValueError: flutter_onset needs an indicial load model for model (IndicialModel, LoadModel, thin_airfoil(), ...), got FlutterDerivatives: use eigen_flutter(section, derivatives, rho) for the p-k onset from flutter derivatives, or fit_indicial(derivatives, groups) to fit a model to them
+    """
+    from .derivatives import FlutterDerivatives
+
+    if isinstance(model, FlutterDerivatives):
+        raise ValueError(
+            f"{function} needs an indicial load model for {name} (IndicialModel, LoadModel, "
+            f"thin_airfoil(), ...), got FlutterDerivatives: use eigen_flutter(section, "
+            f"derivatives, rho) for the p-k onset from flutter derivatives, or "
+            f"fit_indicial(derivatives, groups) to fit a model to them"
+        )
+    if not hasattr(model, "as_load_model"):
+        raise ValueError(f"{function} needs an indicial load model for {name} (IndicialModel, "
+                         f"LoadModel, thin_airfoil(), ...), got {type(model).__name__}")
+    return model

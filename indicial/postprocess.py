@@ -299,6 +299,15 @@ class OnsetResult:
     method: str
     message: str
 
+    def __repr__(self) -> str:
+        from ._repr import onset_result
+
+        return onset_result(self)
+
+
+#: keywords of :func:`indicial.simulate` that :func:`time_domain_onset` passes on
+SIMULATE_OPTIONS = ("forces", "hold", "keep_every", "integrator", "beta", "window")
+
 
 def time_domain_onset(
     section: Section,
@@ -344,7 +353,9 @@ def time_domain_onset(
     rtol : float, optional
         Relative tolerance on the onset wind speed.
     **options
-        Further keywords for :func:`indicial.simulate` (``integrator``, ``window``...).
+        Further keywords for :func:`indicial.simulate`: ``integrator``, ``beta``,
+        ``window`` (history method), ``hold``, ``keep_every`` (recursive), ``forces``.
+        Not ``U``: the wind speed is what the sweep varies.
 
     Returns
     -------
@@ -353,8 +364,9 @@ def time_domain_onset(
     Raises
     ------
     ValueError
-        On invalid arguments, or when a response does not oscillate enough to fit a
-        growth rate (``decay_rate``).
+        On invalid arguments (``U`` among the options, an option ``simulate`` does not
+        take, flutter derivatives for ``model``), or when a response does not
+        oscillate enough to fit a growth rate (``decay_rate``).
 
     References
     ----------
@@ -378,8 +390,19 @@ def time_domain_onset(
     from .flutter import _default_U_max
     from .response import simulate
 
+    if "U" in options:
+        raise ValueError(
+            f"time_domain_onset sweeps the wind speed, so U = {options['U']!r} cannot be "
+            f"given: set the sweep with U_max and n_grid, or simulate one wind speed with "
+            f"simulate(section, model, U, rho, t_end, dt, x0) and decay_rate()"
+        )
+    unknown = sorted(set(options) - set(SIMULATE_OPTIONS))
+    if unknown:
+        raise ValueError(f"time_domain_onset got unknown option(s) {', '.join(unknown)}; "
+                         f"the options passed to simulate are {', '.join(SIMULATE_OPTIONS)}")
     if not isinstance(section, Section):
         raise ValueError(f"section must be a Section, got {type(section).__name__}")
+    _checks.load_model("model", model, "time_domain_onset")
     rho = _checks.positive("rho", rho)
     U_max = _default_U_max(section) if U_max is None else _checks.positive("U_max", U_max)
     if isinstance(n_grid, bool) or int(n_grid) != n_grid or n_grid < 3:

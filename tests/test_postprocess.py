@@ -151,3 +151,47 @@ def test_time_domain_onset_not_found_below_range():
 def test_bad_input(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+# ----------------------------------------------------------------- issue 13 items 13-15
+
+
+def test_time_domain_onset_refuses_U_with_what_to_do():
+    """Issue 13 item 14: U=... failed with "simulate() got multiple values for argument"."""
+    from indicial import presets
+    from indicial.postprocess import time_domain_onset
+
+    s, m = presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL
+    with pytest.raises(ValueError, match=r"sweeps the wind speed, so U = 12.0 cannot be given: "
+                                         r"set the sweep with U_max and n_grid"):
+        time_domain_onset(s, m, 1.25, U=12.0)
+    with pytest.raises(ValueError, match=r"unknown option\(s\) windw; the options passed"):
+        time_domain_onset(s, m, 1.25, windw=1.0)
+
+
+def test_time_domain_onset_points_flutter_derivatives_to_eigen_flutter():
+    """Issue 13 item 15: flutter derivatives where a load model is needed."""
+    from indicial import flat_plate_derivatives, presets
+    from indicial.postprocess import time_domain_onset
+
+    fd = flat_plate_derivatives(np.linspace(1.0, 20.0, 20))
+    with pytest.raises(ValueError, match=r"got FlutterDerivatives: use eigen_flutter\(.*"
+                                         r"fit_indicial"):
+        time_domain_onset(presets.STREAMLINED_SECTION, fd, 1.25)
+
+
+def test_results_print_in_one_line():
+    """Issue 13 item 13: print(FlutterResult) dumped over 100 lines of arrays."""
+    from indicial import _repr, flutter_onset, presets, simulate
+    from indicial.postprocess import OnsetResult
+
+    s, m = presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL
+    text = _repr.flutter_result(flutter_onset(s, m, 1.25))
+    assert text.startswith("FlutterResult(state-space: flutter of the torsion branch at U = ")
+    text = _repr.response(simulate(s, m, 11.69, 1.25, 1.0, 1e-3, x0=(0.0, 0.01, 0.0, 0.0)))
+    assert text.startswith("Response(recursive, U = 11.69 m/s, 1001 samples, t = 0-1 s")
+    onset = OnsetResult(True, 15.2, 7.3, np.linspace(1, 15, 5), np.zeros(5), "recursive", "")
+    assert repr(onset) == ("OnsetResult(recursive: free responses stop decaying at U = 15.2 "
+                           "m/s, f = 7.3 Hz; 5 runs, 1-15 m/s)")
+    for line in (text, repr(onset)):
+        assert "\n" not in line and len(line) < 200
