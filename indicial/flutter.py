@@ -100,7 +100,11 @@ class FlutterResult:
         A sentence on what was found, or why nothing was.
     participation : tuple of float or None
         Share of each still-air mode (coordinate) in the critical mode, ``|q_j|^2 M_jj``
-        normalised to sum 1, in the order of ``sweep.branches``.
+        (the kinetic energy of each coordinate) normalised to sum 1, in the order of
+        ``sweep.branches``.
+    mode : ndarray or None
+        The critical mode in generalised coordinates (complex, largest entry 1); the
+        deck motion at node ``n`` is ``structure.shapes[n] @ mode``.
     """
 
     found: bool
@@ -117,6 +121,7 @@ class FlutterResult:
     sweep: FlutterSweep
     message: str
     participation: tuple[float, ...] | None = None
+    mode: np.ndarray | None = None
 
     def __repr__(self) -> str:
         if not self.found:
@@ -146,6 +151,11 @@ def _mode(st: ModalStructure, vec):
         return float("inf"), 0.0
     r = y / a
     return float(abs(r)), float(np.degrees(np.angle(r)))
+
+
+def _normalised(q) -> np.ndarray:
+    q = np.asarray(q, dtype=complex)
+    return q / q[np.argmax(np.abs(q))]
 
 
 def _participation(st: ModalStructure, q) -> tuple[float, ...]:
@@ -334,7 +344,7 @@ def flutter_onset(
         True, float(Uc), float(f), float(Uc / (f * st.B)) if f > 0 else float("inf"),
         kind, branch, ratio, phase, complex(lam_c), "state-space", (0.0, U_max), sweep,
         f"{kind} of {where} at U = {Uc:.4g} m/s, f = {f:.4g} Hz",
-        participation,
+        participation, _normalised(q),
     )
 
 
@@ -759,17 +769,17 @@ def eigen_flutter(
                 True, float(Uc), float(f), float(Uc / (f * st.B)), "flutter", names[b],
                 ratio, phase, complex(lam_c), "p-k", searched, sweep,
                 f"flutter of the {names[b]} branch at U = {Uc:.4g} m/s, f = {f:.4g} Hz",
-                _participation(st, v),
+                _participation(st, v), _normalised(v),
             )
     if divergence is not None and (result is None or not result.found
                                    or divergence[0] < result.U):
-        U_d, ratio, phase, part = divergence
+        U_d, ratio, phase, part, shape = divergence
         return FlutterResult(
             True, U_d, 0.0, float("inf"), "divergence", None, ratio, phase, 0j,
             "p-k", searched, sweep,
             f"divergence at U = {U_d:.4g} m/s (quasi-steady stiffness of the derivatives' "
             f"K -> 0 limit), mostly the {names[int(np.argmax(part))]} mode",
-            part,
+            part, shape,
         )
     if result is None:
         return nothing(f"no branch becomes unstable for U in [{searched[0]:.4g}, "
@@ -795,7 +805,7 @@ def _static_divergence(pk: _PK, st: ModalStructure, rho):
     j = np.flatnonzero(ok)[np.argmin(lam.real[ok])]
     v = vec[:, j]
     ratio, phase = _mode(st, v)
-    return float(np.sqrt(lam.real[j])), ratio, phase, _participation(st, v)
+    return float(np.sqrt(lam.real[j])), ratio, phase, _participation(st, v), _normalised(v)
 
 
 class _OutOfRange(Exception):

@@ -81,9 +81,15 @@ def plot_sweep(sweep, axes=None, *, label: str | None = None, linestyle: str = "
     """
     ax_f, ax_d = _axes(axes, 2, 1, sharex=True, figsize=(6.0, 6.0))
     scale = 100.0 if damping_percent else 1.0
+    many = len(sweep.branches) > 10  # a bridge: 20 distinct colours, not a repeated 10
     for i, branch in enumerate(sweep.branches):
         name = f"{label}: {branch}" if label else branch
-        style = {"color": _BRANCH_COLOURS.get(branch, f"C{i}"), "linestyle": linestyle}
+        colour = _BRANCH_COLOURS.get(branch, f"C{i}")
+        if many:
+            import matplotlib
+
+            colour = matplotlib.colormaps["tab20"](i % 20)
+        style = {"color": colour, "linestyle": linestyle}
         style.update(kwargs)
         ax_f.plot(sweep.U, sweep.frequency[i], label=name, **style)
         ax_d.plot(sweep.U, scale * sweep.damping[i], label=name, **style)
@@ -92,7 +98,7 @@ def plot_sweep(sweep, axes=None, *, label: str | None = None, linestyle: str = "
     ax_d.set_ylabel("damping ratio [%]" if damping_percent else "damping ratio [-]")
     ax_d.set_xlabel("wind speed U [m/s]")
     if legend:
-        ax_f.legend(fontsize="small")
+        ax_f.legend(fontsize="small", ncol=2 if many else 1)
     for ax in (ax_f, ax_d):
         ax.grid(True, alpha=0.3)
     return np.array([ax_f, ax_d], dtype=object)
@@ -488,3 +494,67 @@ def plot_benchmark(result, axes=None):
     for ax in (ax_t, ax_c):
         ax.xaxis.set_minor_formatter(NullFormatter())
     return np.array([ax_t, ax_c], dtype=object)
+
+
+def plot_mode_shape(structure, result, axes=None, *, half_width: bool = True):
+    """The critical mode of a flutter result drawn along the span.
+
+    Parameters
+    ----------
+    structure : ModalStructure, Section or Section3
+        The structure the result was computed on.
+    result : FlutterResult
+        A found onset (``result.mode`` holds the critical mode in generalised
+        coordinates).
+    axes : sequence of two Axes, optional
+        Amplitude axes and phase axes; new ones if omitted.
+    half_width : bool, optional
+        Draw the torsion as the vertical motion of the deck edge, ``b alpha`` [m]
+        (default), so that the three components share one scale; otherwise in rad.
+
+    Returns
+    -------
+    ndarray of Axes
+        ``[ax_amplitude, ax_phase]``: the amplitude of the lateral (downwind), vertical
+        (down) and torsional (nose-up) motion at each deck node, scaled to a largest
+        component of 1, and their phase relative to the torsion [deg].
+
+    Raises
+    ------
+    ValueError
+        If the result found no onset or carries no mode.
+    """
+    from .structure import as_structure
+
+    if not getattr(result, "found", False) or getattr(result, "mode", None) is None:
+        raise ValueError("result must be a found onset with a critical mode (result.mode)")
+    st = as_structure(structure)
+    if np.shape(result.mode) != (st.n_coordinates,):
+        raise ValueError(
+            f"result.mode has {np.size(result.mode)} coordinates but the structure has "
+            f"{st.n_coordinates}: pass the structure the result was computed on"
+        )
+    u = st.shapes @ np.asarray(result.mode)  # (nodes, 3), complex
+    if half_width:
+        u = u * np.array([1.0, 1.0, st.b])
+    u = u / np.abs(u).max()
+    ref = u[np.argmax(np.abs(u[:, 2])), 2] if np.abs(u[:, 2]).max() > 0 else 1.0
+    ax_a, ax_p = _axes(axes, 2, 1, sharex=True, figsize=(7.0, 5.0))
+    labels = ("lateral (downwind)", "vertical (down)",
+              "torsion b alpha (nose-up)" if half_width else "torsion alpha (nose-up)")
+    for c in range(3):
+        if not np.any(u[:, c]):
+            continue
+        ax_a.plot(st.x, np.abs(u[:, c]), marker=".", color=f"C{c}", label=labels[c])
+        phase = np.degrees(np.angle(u[:, c] / ref))
+        big = np.abs(u[:, c]) > 0.05
+        ax_p.plot(st.x[big], phase[big], ".", color=f"C{c}")
+    ax_a.set_ylabel("amplitude [-]")
+    ax_p.set_ylabel("phase to torsion [deg]")
+    ax_p.set_xlabel("x along the span [m]")
+    ax_a.set_title(f"critical mode, {result.method}: U = {result.U:.4g} m/s, "
+                   f"f = {result.f:.4g} Hz", fontsize="medium")
+    ax_a.legend(fontsize="small")
+    for ax in (ax_a, ax_p):
+        ax.grid(True, alpha=0.3)
+    return np.array([ax_a, ax_p], dtype=object)
