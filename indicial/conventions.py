@@ -12,7 +12,7 @@ only in signs:
     Scanlan & Tomko (1971): heave down, lift down. No change.
 ``"airfoil"``
     The paper's (Costa & Borri 2006, Sec. 2): heave down, lift **up**. Its ``H_i*``
-    are the negatives of Scanlan's, its ``A_i*`` the same (``shared/design/model.md``).
+    are the negatives of Scanlan's, its ``A_i*`` the same (the documentation's conventions page).
 ``"ntnu"``
     NTNU / Stroemmen: vertical ``z`` positive **up**, lift up, torsion and moment as
     Scanlan's, with ``C_ae = 1/2 rho B^2 omega [[H1, H2 B], [A1 B, A2 B^2]]`` and

@@ -169,8 +169,8 @@ def lin_model(
     the velocities, memory on the displacements. What is taken from the paper's
     printed Eq. 15, and why:
 
-    * the moment factor is ``q B^2``, not ``q B^2 / U`` (the same typo as Eq. 7, see
-      ``shared/design/model.md``; ``/U`` would not give a moment);
+    * the moment factor is ``q B^2``, not ``q B^2 / U`` (the same misprint as Eq. 7, see
+      the conventions page of the documentation; ``/U`` would not give a moment);
     * the last integral reads ``phi_Ma(t - sigma) alpha'(sigma)``, not
       ``alpha(sigma)``: the lift's torsion integral has ``alpha'``, and only so are
       all four ``phi`` indicial (step-response) functions like the paper's Eq. 7;

@@ -237,7 +237,7 @@ def plot_derivatives(derivatives, measured=None, axes=None, *,
     Notes
     -----
     The paper's ``H_i*`` (lift positive upwards) are the negatives of these; its
-    ``A_i*`` are the same (``shared/design/model.md``).
+    ``A_i*`` are the same (see the conventions page of the documentation).
     """
     names = tuple(names)
     for n in names:

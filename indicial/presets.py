@@ -2,7 +2,7 @@
 
 All numbers are typed in from M. Costa, C. Borri, "Application of indicial functions
 in bridge deck aeroelasticity", J. Wind Eng. Ind. Aerodyn. 94 (2006) 859-881,
-doi:10.1016/j.jweia.2006.06.004, with the corrections of ``shared/design/model.md``:
+doi:10.1016/j.jweia.2006.06.004, with these corrections (the documentation's conventions page lists them all):
 
 * Table 5 prints ``B (m) 0.10`` in its first row; that is the half-chord, ``B = 0.20 m``.
 * Tables 2, 6 and 8 write ``Phi_Lx, Phi_Lz, Phi_Mx, Phi_Mz`` for the torsion functions

@@ -225,3 +225,19 @@ def test_keep_every_is_a_simulate_key():
     assert case.simulate["keep_every"] == 10
     with pytest.raises(CaseError, match=r"simulate.keep_every' must be an integer >= 1"):
         parse_case(_SECTION.format(a=0.0) + "[simulate]\nkeep_every = 0\n")
+
+
+def test_readme_case_file_example_reads(tmp_path):
+    """The README's complete case file (issue 13 item 10) is valid and is Table 1-3's deck."""
+    import re
+    from pathlib import Path
+
+    readme = Path(__file__).resolve().parents[1] / "README.md"
+    blocks = re.findall(r"```toml\n(.*?)```", readme.read_text(encoding="utf-8"), re.S)
+    assert len(blocks) == 1
+    path = tmp_path / "deck.toml"
+    path.write_text(blocks[0])
+    case = read_case(path)
+    assert case.section == presets.STREAMLINED_SECTION
+    assert _same_model(case.model, presets.STREAMLINED_MODEL)
+    assert case.derivatives is not None and case.simulate["x0"] == {"y": 0.005, "alpha": 0.02}

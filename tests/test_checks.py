@@ -1,6 +1,6 @@
 """Validation shared by the public API (indicial._checks): nothing is silently altered.
 
-No external reference: these tests state the contract of ``shared/design/model.md``'s
+No external reference: these tests state the project's
 rule "bad input raises ValueError naming the parameter, the value and what is valid".
 """
 

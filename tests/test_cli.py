@@ -2,7 +2,7 @@
 
 Numbers checked: the paper's Table 4 (c) and Table 10 (d) onsets (Costa & Borri 2006,
 doi:10.1016/j.jweia.2006.06.004: 15.35 m/s, 7.32 Hz and 7.20 m/s, 7.36 Hz) within the 1 %
-that ``shared/design/model.md`` records for this model with rho = 1.25; state-space and
+that ``docs/conventions.rst`` records for this model with rho = 1.25; state-space and
 p-k agree with each other; a fit of the Tables 8-9 model's own derivatives gives back its
 onset. Bad case files give one line on stderr, exit status 2 and no traceback.
 """

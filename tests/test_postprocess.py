@@ -1,7 +1,7 @@
 """Spectra, decay rates and the time-domain flutter onset, on the paper's behaviours.
 
 Reference numbers: the eigenvalues of the state-space model (computed here, and
-checked in ``shared/design/model.md``: 6.02 and 7.77 Hz at 11.69 m/s) and the
+listed in ``docs/conventions.rst``: 6.02 and 7.77 Hz at 11.69 m/s) and the
 paper's Sec. 6-7 (Figs. 4, 5, 10; Tables 4 and 10). The simulations use the exact
 recursive engine, so a long record (fine PSD resolution) costs milliseconds.
 """
