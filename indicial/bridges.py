@@ -65,8 +65,8 @@ That the source interpolates the Polimi values, not the converted ones, is infer
 from the data: on step 1.1c it gives 72.21 m/s against the published 72.3, where linear
 interpolation of the converted values at the table points gives 70.87 (the SB table is
 5 apart in ``V*`` and flutter sits between 10 and 15). The converted values are
-piecewise quadratic, so the returned table samples them on ``refine`` subintervals of
-each table interval (linear between samples). Outside the table the library's table
+piecewise quadratic, so the returned table samples them at every table point and at
+most ``step`` (1 %) apart in between (linear between samples). Outside the table the library's table
 would extrapolate linearly: ``pad=(lo, hi)`` extends the samples (geometric grid) to
 ``lo`` and ``hi`` with the end Polimi values held, as the source.
 """
@@ -210,9 +210,8 @@ def _deck_of(where, data, deck):
     if not isinstance(data, dict) or not data:
         _fail(where, "expected a mapping {deck: {name: [[Vstar...], [values...]]}} or "
                      "{name: [[Vstar...], [values...]]}")
-    keys = {k.lower().rstrip("*") for k in data}
-    if keys <= set(_POLIMI_TARGET):
-        table = data
+    if not all(isinstance(t, dict) for t in data.values()):
+        table = data  # no deck level
     else:
         if deck is None:
             if len(data) != 1:
@@ -274,7 +273,7 @@ def _polimi_csv(where, text, deck):
 
 def read_polimi_derivatives(path_or_table, deck: str | None = None,
                             theta: str = "nose-down", *, pad=None,
-                            refine: int = 16) -> FlutterDerivatives:
+                            step: float = 0.01) -> FlutterDerivatives:
     """Measured derivatives in the Politecnico di Milano notation, in the library's convention.
 
     Parameters
@@ -293,11 +292,12 @@ def read_polimi_derivatives(path_or_table, deck: str | None = None,
         are repeated: the source's constant extrapolation, within ``[lo, hi]`` and beyond.
         Default: the table as measured (then outside it the library refuses, or with
         ``extrapolate=True`` extrapolates linearly).
-    refine : int, optional
-        Subintervals per interval of the table (default 16): the converted values are
-        piecewise quadratic in ``V*`` (a linear Polimi value times ``v`` or ``v^2``), and
-        the returned table interpolates linearly between these samples (relative error
-        about ``(h/V*)^2/8``, below 2e-4 on the IABSE tables).
+    step : float, optional
+        Relative spacing of the samples (default 0.01): the converted values are piecewise
+        quadratic in ``V*`` (a linear Polimi value times ``v`` or ``v^2``); the returned
+        table holds them at every table point exactly and at points at most a factor
+        ``1 + step`` apart in between, and interpolates linearly (relative error of a
+        ``v^2`` term about ``step^2/4``, 2.5e-5 by default).
 
     Returns
     -------
@@ -330,12 +330,16 @@ def read_polimi_derivatives(path_or_table, deck: str | None = None,
     points = np.unique(np.round(np.concatenate([x for _, x, _ in lib.values()]), 9))
     if points.size < 2:
         _fail(where, "needs at least 2 distinct reduced velocities")
-    refine = int(refine)
-    if refine < 1:
-        _fail(where, f"refine must be an integer >= 1, got {refine!r}")
-    grid = np.concatenate([np.linspace(a, b, refine + 1)[:-1]
-                           for a, b in zip(points[:-1], points[1:])] + [points[-1:]])
+    step = float(step)
+    if not 0 < step <= 0.5:
+        _fail(where, f"step must be in (0, 0.5], got {step!r}")
+
+    def geometric(a, b):  # a, b and points at most a factor (1 + step) apart
+        n = max(1, int(math.ceil(math.log(b / a) / math.log1p(step))))
+        return np.geomspace(a, b, n + 1)
+
     measured = (float(points[0]), float(points[-1]))
+    knots = points
     padded = ""
     if pad is not None:
         try:
@@ -345,14 +349,11 @@ def read_polimi_derivatives(path_or_table, deck: str | None = None,
         if not (0 < lo < points[0] and hi > points[-1]):
             _fail(where, f"pad = ({lo:g}, {hi:g}) must satisfy 0 < lo < {points[0]:g} and "
                          f"hi > {points[-1]:g} (the measured range)")
-
-        def geometric(a, b):  # ratio <= 1.05: linear interpolation of v^2 within 3e-4
-            n = max(2, int(math.ceil(math.log(b / a) / math.log(1.05))) + 1)
-            return np.geomspace(a, b, n)
-
-        grid = np.concatenate([geometric(lo, points[0])[:-1], grid, geometric(points[-1], hi)[1:]])
+        knots = np.concatenate([[lo], points, [hi]])
         padded = (f"; extended to U_red = {lo:g}..{hi:g} with the end values of the Polimi "
-                  f"table held constant (geometric grid, ratio <= 1.05)")
+                  f"table held constant")
+    grid = np.concatenate([geometric(a, b)[:-1] for a, b in zip(knots[:-1], knots[1:])]
+                          + [knots[-1:]])
     v = grid / (2 * math.pi)
     rows = np.zeros((18, grid.size))
     for name, (key, x, y) in lib.items():
@@ -370,8 +371,9 @@ def read_polimi_derivatives(path_or_table, deck: str | None = None,
         f"H6 = -(pi/2) h6, A1 = -s v a1, A2 = -v a2, A3 = v^2 a3, A4 = s (pi/2) a4, "
         f"A5 = s v a5, A6 = -s (pi/2) a6, P1 = -v p5, P2 = s v p2, P3 = -s v^2 p3, "
         f"P4 = (pi/2) p6, P5 = v p1, P6 = -(pi/2) p4; each Polimi value linear in V* on its "
-        f"own points and constant outside them, then converted, sampled on the union of the "
-        f"points with {refine} subintervals each (linear between samples){padded}"
+        f"own points and constant outside them, then converted, sampled at the union of the "
+        f"points and in between at most {100 * step:g} % apart (linear between samples)"
+        f"{padded}"
     )
     return FlutterDerivatives.from_array(grid, rows, given=given, interpolation="linear",
                                          source=source)
