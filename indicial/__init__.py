@@ -48,6 +48,8 @@ _EXPORTS = {
     "quasi_steady_slopes": "conventions",
     "smooth_polynomial": "conventions",
     "fit_indicial": "identify",
+    "fit_rational": "rational",
+    "RationalFit": "rational",
     "fit_load_model": "identify",
     "compare_groups": "identify",
     "FitResult": "identify",
