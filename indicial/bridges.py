@@ -97,6 +97,7 @@ __all__ = [
     "MODE_CONVENTIONS",
     "THETA_CONVENTIONS",
     "flutterbridge_derivatives",
+    "flutterbridge_load_model",
     "flat_plate_benchmark",
     "polimi_to_library",
     "read_bridge_case",
@@ -566,6 +567,26 @@ def flutterbridge_derivatives(B: float, D: float, Cd: float, dCd: float, Cl: flo
     )
 
 
+def flutterbridge_load_model(B: float, D: float, Cd: float, dCd: float, Cl: float,
+                             dCl: float, Cm: float, dCm: float, k_theta: float = 0.25):
+    """FlutterBridge_FD's quasi-steady model as a memoryless :class:`~indicial.LoadModel`.
+
+    No indicial terms, only the ``direct`` matrix (forces lift up, moment nose-up, drag
+    downwind over ``q B^n``; inputs ``w = y'/U``, ``alpha``, ``theta = b alpha'/U``,
+    ``v = p'/U``), so that its derivatives are :func:`flutterbridge_derivatives` exactly
+    and the state space (:func:`indicial.flutter_onset`) needs no lag states.
+    """
+    from .loads import LoadModel
+
+    r, k = D / B, k_theta
+    direct = np.array([
+        [dCl + r * Cd, dCl, -2 * k * (dCl + r * Cd), -2 * Cl],     # lift (up)
+        [dCm, dCm, -2 * k * dCm, -2 * Cm],                          # moment (nose-up)
+        [r * dCd - Cl, r * dCd, -2 * k * (r * dCd - Cl), -2 * r * Cd],  # drag (downwind)
+    ])
+    return LoadModel(terms=(), direct=direct, name="quasi-steady (FlutterBridge_FD)")
+
+
 # --------------------------------------------------------------------------- cases
 
 
@@ -590,9 +611,10 @@ class BridgeCase:
     notes : tuple of str
         Every convention decision, one sentence each.
     load_model : LoadModel or None
-        A time-domain load model for the state space (the flat plate's thin airfoil
-        with Jones' Wagner function), where one exists; ``None`` for measured tables
-        (fit one with :func:`indicial.fit_load_model`).
+        A time-domain load model for the state space, where one exists: the flat
+        plate's thin airfoil with Jones' Wagner function, or the quasi-steady model's
+        memoryless matrix; ``None`` for measured tables (fit one with
+        :func:`indicial.fit_load_model`).
     published : dict
         Published results of the source, for comparison (e.g. ``flutter_speed``).
     path : Path or None
@@ -864,9 +886,10 @@ def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,
     else:
         p = "bridge.aerodynamics"
         coeffs = {c: k.number(ad, p, c) for c in ("Cd", "dCd", "Cl", "dCl", "Cm", "dCm")}
-        aero = flutterbridge_derivatives(
-            B, k.number(ad, p, "D", positive=True), **coeffs,
-            k_theta=k.number(ad, p, "k_theta", default=0.25, required=False))
+        depth = k.number(ad, p, "D", positive=True)
+        k_theta = k.number(ad, p, "k_theta", default=0.25, required=False)
+        aero = flutterbridge_derivatives(B, depth, **coeffs, k_theta=k_theta)
+        load_model = flutterbridge_load_model(B, depth, **coeffs, k_theta=k_theta)
     return BridgeCase(
         name=name, structure=structure, aerodynamics=aero, rho=rho, damping=zeta,
         source=source, licence=licence, notes=tuple(notes), load_model=load_model,

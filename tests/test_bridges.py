@@ -23,6 +23,7 @@ from indicial.bridges import (
     BridgeCaseError,
     flat_plate_benchmark,
     flutterbridge_derivatives,
+    flutterbridge_load_model,
     polimi_to_library,
     read_bridge_case,
     read_mode_shapes,
@@ -356,6 +357,18 @@ def test_flutterbridge_derivatives_equal_the_sources_force_model():
         q = rng.normal(size=3) + 1j * rng.normal(size=3)
         expected = T @ ((Kae + 1j * omega * Cae) @ (T @ q))
         assert np.allclose(_lib_forces(lib, U, omega, B, rho, q), expected, rtol=1e-12)
+
+
+def test_flutterbridge_load_model_implies_the_same_derivatives():
+    args = (20.0, 3.0, 1.0, 0.2, -0.3, 3.0, 0.01, 0.5, 0.25)
+    U_red = np.array([1.0, 7.0, 60.0])
+    model = flutterbridge_load_model(*args)
+    assert model.n_states == 0
+    assert np.allclose(model.derivative_values_all(U_red),
+                       flutterbridge_derivatives(*args).values_all(U_red), rtol=1e-13, atol=1e-13)
+    case = read_bridge_case("flutterbridge-2")
+    assert np.allclose(case.load_model.derivative_values_all(U_red),
+                       case.aerodynamics.values_all(U_red), rtol=1e-13, atol=1e-13)
 
 
 # --------------------------------------------------------------------------- bad input
