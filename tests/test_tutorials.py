@@ -22,9 +22,12 @@ SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 TUTORIALS = sorted((Path(__file__).resolve().parents[1] / "docs" / "tutorials").glob("*.py"))
 
 
-def test_there_are_four_tutorials():
-    assert [p.stem for p in TUTORIALS] == ["flutter_two_decks", "identification", "own_deck",
-                                           "time_domain"]
+def test_every_tutorial_is_in_the_docs():
+    listed = (Path(__file__).resolve().parents[1] / "docs" / "tutorials.rst").read_text()
+    assert {"flutter_two_decks", "identification", "own_deck", "time_domain",
+            "full_bridge"} <= {p.stem for p in TUTORIALS}
+    for p in TUTORIALS:
+        assert f"tutorials/{p.name}" in listed, f"{p.name} is not in docs/tutorials.rst"
 
 
 @pytest.mark.parametrize("path", TUTORIALS, ids=[p.stem for p in TUTORIALS])

@@ -1,0 +1,118 @@
+"""Full-bridge flutter: the state-space onset against the multimode p-k (IABSE 2a).
+
+The IABSE TG3.1 step 2a bridge (shipped case ``iabse-2a``, 12 modes, measured BB3
+derivatives) with a rational load model of ``--lags`` shared lag rates fitted to the
+derivatives (:func:`indicial.rational.fit_rational`): times ``flutter_onset`` (the
+state space; with and without branch tracking) and ``eigen_flutter`` (p-k with the
+measured derivatives, and with the fitted model's own derivatives) at the same
+relative tolerance, in one run, and prints medians, their ratio and the state count.
+Then the growth of the onset time with the number of modes: 12, 24 and 48 modes made
+by repeating the 12 (each copy's frequencies shifted by 0.5 % so that no root is
+double).
+
+Usage: ``python benchmarks/bench_bridge.py [--repeat N] [--lags P] [--json FILE]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+import numpy as np
+
+from indicial import eigen_flutter, flutter_onset
+from indicial.bridges import read_bridge_case
+from indicial.rational import fit_rational
+from indicial.statespace import assemble
+from indicial.structure import ModalStructure
+
+
+def _median_time(fn, repeat: int):
+    result = fn()  # warm-up
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), result
+
+
+def repeated(st: ModalStructure, copies: int) -> ModalStructure:
+    """The structure's modes repeated ``copies`` times, each copy 0.5 % stiffer."""
+    N = st.n_coordinates
+    eye = np.eye(copies)
+    shift = np.diag(1.005 ** (2 * np.arange(copies)))
+    return ModalStructure(
+        mass=np.kron(eye, st.mass), damping=np.kron(np.sqrt(shift), st.damping),
+        stiffness=np.kron(shift, st.stiffness), shapes=np.tile(st.shapes, (1, 1, copies)) / np.sqrt(copies),
+        weights=st.weights, B=st.B, x=st.x,
+        branches=tuple(f"{b} #{c + 1}" for c in range(copies) for b in st.branches),
+        coordinates=tuple(f"q{j + 1}" for j in range(N * copies)),
+    )
+
+
+def run(repeat: int = 5, lags: int = 2, rtol: float = 1e-6) -> dict:
+    case = read_bridge_case("iabse-2a")
+    st, fd, rho = case.structure, case.aerodynamics, case.rho
+    t_fit, fit = _median_time(lambda: fit_rational(fd, lags, U_red_range=(1.3, 17.0)), repeat)
+    model = fit.model
+    n_states = assemble(st, model, rho).n_states
+    t_ss, ss = _median_time(lambda: flutter_onset(st, model, rho, rtol=rtol), repeat)
+    t_ss0, ss0 = _median_time(lambda: flutter_onset(st, model, rho, rtol=rtol, track=False),
+                              repeat)
+    t_pk, pk = _median_time(lambda: eigen_flutter(st, model, rho, rtol=rtol), repeat)
+    t_pkd, pkd = _median_time(
+        lambda: eigen_flutter(st, fd, rho, rtol=rtol, extrapolate=True), repeat)
+    rows = {
+        "case": "iabse-2a", "lags": lags, "n_states": n_states, "fit_s": t_fit,
+        "state_space_s": t_ss, "state_space_untracked_s": t_ss0,
+        "pk_model_s": t_pk, "pk_data_s": t_pkd,
+        "ratio_pk_model_to_state_space": t_pk / t_ss,
+        "U_state_space": ss.U, "U_pk_model": pk.U, "U_pk_data": pkd.U,
+        "model_vs_data": ss.U / pkd.U - 1,
+        "growth": [],
+    }
+    for copies in (1, 2, 4):
+        big = repeated(st, copies)
+        n = assemble(big, model, rho).n_states
+        t, r = _median_time(lambda: flutter_onset(big, model, rho, rtol=rtol), max(1, repeat // 2))
+        t0, _ = _median_time(lambda: flutter_onset(big, model, rho, rtol=rtol, track=False),
+                             max(1, repeat // 2))
+        rows["growth"].append({"modes": big.n_coordinates, "n_states": n, "tracked_s": t,
+                               "untracked_s": t0, "U": r.U})
+    return rows
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--lags", type=int, default=2)
+    parser.add_argument("--json", help="also write the results to this JSON file")
+    args = parser.parse_args(argv)
+    r = run(args.repeat, args.lags)
+    print(f"IABSE 2a, rational model with {r['lags']} lags: {r['n_states']} states "
+          f"(fit {r['fit_s']:.3f} s)")
+    print(f"  state-space onset    {r['state_space_s']:.3f} s  U = {r['U_state_space']:.4f} m/s"
+          f"  (untracked sweep {r['state_space_untracked_s']:.3f} s)")
+    print(f"  p-k, model's own     {r['pk_model_s']:.3f} s  U = {r['U_pk_model']:.4f} m/s"
+          f"  ratio {r['ratio_pk_model_to_state_space']:.1f}x")
+    print(f"  p-k, measured data   {r['pk_data_s']:.3f} s  U = {r['U_pk_data']:.4f} m/s"
+          f"  (fitted model {100 * r['model_vs_data']:+.2f} %)")
+    print("  modes  states  tracked [s]  untracked [s]")
+    for g in r["growth"]:
+        print(f"  {g['modes']:5d}  {g['n_states']:6d}  {g['tracked_s']:11.3f}  {g['untracked_s']:13.3f}")
+    if len(r["growth"]) >= 3:
+        m = np.log([g["modes"] for g in r["growth"]])
+        for key in ("tracked_s", "untracked_s"):
+            slope = np.polyfit(m, np.log([g[key] for g in r["growth"]]), 1)[0]
+            print(f"  {key[:-2]} time grows as modes^{slope:.2f}")
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump(r, fh, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
