@@ -121,6 +121,22 @@ def _one_line_warnings(prog: str):
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    prog = f"indicial {argv[0]}" if argv and argv[0] in COMMANDS else "indicial"
+    # The signals are handled from the start: a Ctrl-C or SIGTERM while NumPy and
+    # python-control are imported ends as quietly as one during the run.
+    try:
+        with _signals_as_interrupts():
+            return _main(argv, prog)
+    except _Stopped as stop:
+        print(f"{prog}: stopped by signal {stop.signum}; no output was half-written",
+              file=sys.stderr)
+        return 128 + stop.signum
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted; no output was half-written", file=sys.stderr)
+        return 130
+
+
+def _main(argv: list[str], prog: str) -> int:
     parser = _parser()
     # Parse the subcommand first, then build only its own parser (lazy imports).
     if not argv or argv[0] not in COMMANDS:
@@ -133,12 +149,11 @@ def main(argv: list[str] | None = None) -> int:
     key = name.replace("-", "_")
     add = getattr(module, f"add_{key}_arguments", None) or module.add_arguments
     run = getattr(module, f"run_{key}", None) or module.run
-    sub = _Parser(prog=f"indicial {name}", description=help_)
+    sub = _Parser(prog=prog, description=help_)
     add(sub)
     args = sub.parse_args(argv[1:])
-    prog = f"indicial {name}"
     try:
-        with _signals_as_interrupts(), _one_line_warnings(prog):
+        with _one_line_warnings(prog):
             return int(run(args) or 0)
     except (UserError, ValueError, OSError) as err:  # OSError: unwritable --out, disk full
         print(f"{prog}: error: {_one_line(err)}", file=sys.stderr)
@@ -147,13 +162,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{prog}: error: out of memory; shorten the run (--t-end, --n-grid) or "
               f"thin it (--keep-every)", file=sys.stderr)
         return 2
-    except _Stopped as stop:
-        print(f"{prog}: stopped by signal {stop.signum}; no output was half-written",
-              file=sys.stderr)
-        return 128 + stop.signum
-    except KeyboardInterrupt:
-        print(f"{prog}: interrupted; no output was half-written", file=sys.stderr)
-        return 130
 
 
 def _one_line(err: BaseException) -> str:

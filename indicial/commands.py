@@ -207,6 +207,31 @@ def _sweep_csv(results) -> str:
     return buf.getvalue()
 
 
+def flutter_method(case, method: str | None = None) -> str:
+    """The method of a flutter run: ``method``, else the case's, else by what it has.
+
+    Raises
+    ------
+    UserError
+        If the case cannot support the method (no model for state-space, nothing for
+        p-k).
+    """
+    from .cli import UserError
+
+    where = case.path or case.name
+    method = method or case.flutter.get("method") or (
+        "state-space" if case.model is not None else "p-k"
+    )
+    if method not in FLUTTER_METHODS:
+        raise UserError(f"method must be one of {', '.join(FLUTTER_METHODS)}; got {method!r}")
+    if method in ("state-space", "both") and case.model is None:
+        raise UserError(f"{where}: has no [model] table; the state-space method needs an "
+                        f"indicial model (use --method p-k with [derivatives])")
+    if method == "p-k" and case.model is None and case.derivatives is None:
+        raise UserError(f"{where}: has neither [model] nor [derivatives]; p-k needs one")
+    return method
+
+
 def flutter_case(case, method: str | None = None, U_max: float | None = None,
                  n_grid: int | None = None, rho: float | None = None, progress=None):
     """Flutter onset(s) of a case, by the state-space model, p-k, or both.
@@ -236,21 +261,11 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
     ValueError
         If the case cannot support the method (no model for state-space).
     """
-    from .cli import UserError
+    from ._memory import check_flutter
     from .flutter import _default_U_max, eigen_flutter, flutter_onset
 
     where = case.path or case.name
-    method = method or case.flutter.get("method") or (
-        "state-space" if case.model is not None else "p-k"
-    )
-    if method not in FLUTTER_METHODS:
-        raise UserError(f"method must be one of {', '.join(FLUTTER_METHODS)}; got {method!r}")
-    if method in ("state-space", "both") and case.model is None:
-        raise UserError(f"{where}: has no [model] table; the state-space method needs an "
-                        f"indicial model (use --method p-k with [derivatives])")
-    if method == "p-k" and case.model is None and case.derivatives is None:
-        raise UserError(f"{where}: has neither [model] nor [derivatives]; p-k needs one")
-    from ._memory import check_flutter
+    method = flutter_method(case, method)
 
     rho = case.rho if rho is None else rho
     U_max = U_max or case.flutter.get("U_max") or _default_U_max(case.section)
@@ -287,6 +302,7 @@ def run_flutter(args: argparse.Namespace) -> int:
         raise ValueError(f"--n-grid must be an integer >= 3, got {args.n_grid}")
     if args.n_grid is not None:
         check_flutter(args.n_grid, name="--n-grid")
+    flutter_method(case, args.method)  # a case that cannot run fails before --out is made
     out = _out(args, case, "flutter")
     t0 = time.perf_counter()
     results = flutter_case(case, args.method, args.U_max, args.n_grid, args.rho,

@@ -1,0 +1,301 @@
+"""Adversarial run of the command line: bad input, oversized runs, and kills.
+
+Anyone can rerun it (about two minutes)::
+
+    python benchmarks/adversarial.py             # all of it
+    python benchmarks/adversarial.py --kills 5   # fewer kills
+    python benchmarks/adversarial.py --seed 3    # other kill moments
+
+It checks what issue 13 asks to show:
+
+1. **Bad input through the CLI** (case files with wrong types, values, keys; options
+   out of range; runs too large for memory): every one ends with exit status 2 and
+   one line ``indicial <command>: error: ...`` on stderr, no traceback, nothing
+   written. Valid but implausible input (an air density of 1250) runs, with one line
+   ``warning``.
+2. **Kills at random moments** of ``indicial reproduce`` and ``indicial simulate``
+   (SIGTERM, SIGINT or SIGKILL, at a random time within the run): afterwards no
+   temporary file is left, and the output folder holds either the earlier result or
+   the new one, whole: every file its manifest lists has the listed SHA-256, and a
+   folder with no manifest holds nothing.
+
+The script prints one line per failure and a summary, and exits with status 1 if
+anything failed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+_SCRIPT = Path(sys.executable).with_name("indicial")
+COMMAND = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "indicial.cli"]
+TMP_MARK = ".indicial-tmp-"
+
+SECTION = """
+[section]
+m = 3.81
+I = 0.037
+f_heave = 5.87
+f_torsion = 8.30
+zeta_heave = 0.0018
+zeta_torsion = 0.0028
+B = 0.375
+"""
+MODEL = """
+[model]
+type = "indicial"
+CL_slope = 6.48
+CM_slope = 1.04
+lift_heave = [[0.9711, 2.146]]
+lift_torsion = [[1.0218, 0.6636]]
+moment_heave = [[0.2022, 19.6084]]
+moment_torsion = [[0.9541, 2.0731]]
+"""
+GOOD = "rho = 1.25\n" + SECTION + MODEL + "[simulate]\nU = 10.0\nt_end = 1.0\nx0 = { alpha = 0.01 }\n"
+
+
+def _case_variants() -> dict[str, str]:
+    """Case files that must each be refused in one line (name -> TOML text)."""
+    bad = {
+        "m is a boolean": GOOD.replace("m = 3.81", "m = true"),
+        "m is a string": GOOD.replace("m = 3.81", 'm = "3.81"'),
+        "m is negative": GOOD.replace("m = 3.81", "m = -3.81"),
+        "m is nan": GOOD.replace("m = 3.81", "m = nan"),
+        "m is inf": GOOD.replace("m = 3.81", "m = inf"),
+        "zeta is 1.5": GOOD.replace("zeta_heave = 0.0018", "zeta_heave = 1.5"),
+        "B is zero": GOOD.replace("B = 0.375", "B = 0.0"),
+        "rho is a string": GOOD.replace("rho = 1.25", 'rho = "1.25"'),
+        "rho is negative": GOOD.replace("rho = 1.25", "rho = -1.25"),
+        "rho missing": GOOD.replace("rho = 1.25\n", ""),
+        "unknown key": GOOD.replace("B = 0.375", "B = 0.375\nwidth = 2.0"),
+        "unknown table": GOOD + "\n[sectoin]\nm = 1.0\n",
+        "missing section key": GOOD.replace("I = 0.037\n", ""),
+        "not TOML": GOOD.replace("m = 3.81", "m = = 3.81"),
+        "function not pairs": GOOD.replace("[[0.9711, 2.146]]", "[0.9711, 2.146]"),
+        "function pair of strings": GOOD.replace("[[0.9711, 2.146]]", '[["a", "b"]]'),
+        "negative decay b": GOOD.replace("[[0.9711, 2.146]]", "[[0.9711, -2.146]]"),
+        "model type unknown": GOOD.replace('type = "indicial"', 'type = "wagner"'),
+        "thin airfoil added_mass 'no'": "rho = 1.25\n" + SECTION
+        + '[model]\ntype = "thin_airfoil"\nadded_mass = "no"\n',
+        "simulate.U is a string": GOOD.replace("U = 10.0", 'U = "10"'),
+        "simulate.U is zero": GOOD.replace("U = 10.0", "U = 0.0"),
+        "simulate.method unknown": GOOD + "",
+        "x0 unknown key": GOOD.replace("x0 = { alpha = 0.01 }", "x0 = { theta = 0.01 }"),
+        "keep_every is 0": GOOD.replace("t_end = 1.0", "t_end = 1.0\nkeep_every = 0"),
+        "derivatives file missing": "rho = 1.25\n" + SECTION
+        + '[derivatives]\nfile = "nowhere.csv"\n',
+        "derivatives both kinds": "rho = 1.25\n" + SECTION
+        + '[derivatives]\nfile = "x.csv"\nflat_plate = true\n',
+        "binary file": "\x00\x01\x02",
+    }
+    bad["simulate.method unknown"] = GOOD.replace("t_end = 1.0", 't_end = 1.0\nmethod = "euler"')
+    return bad
+
+
+def _option_variants() -> list[tuple[str, list[str]]]:
+    """Command lines that must each be refused in one line (name, argv)."""
+    return [
+        ("--U not a number", ["simulate", "GOOD", "--U", "ten"]),
+        ("--U negative", ["simulate", "GOOD", "--U", "-1"]),
+        ("--U nan", ["simulate", "GOOD", "--U", "nan"]),
+        ("--dt zero", ["simulate", "GOOD", "--dt", "0"]),
+        ("--dt > --t-end", ["simulate", "GOOD", "--dt", "2", "--t-end", "1"]),
+        ("--t-end 1e5 (1e8 samples)", ["simulate", "GOOD", "--t-end", "1e5"]),
+        ("--t-end 1e5 history", ["simulate", "GOOD", "--t-end", "1e5", "--method", "history"]),
+        ("--t-end 1e7 keep-every 10", ["simulate", "GOOD", "--t-end", "1e7", "--keep-every", "10"]),
+        ("history too long to finish", ["simulate", "GOOD", "--t-end", "2000", "--method", "history"]),
+        ("--keep-every 0", ["simulate", "GOOD", "--keep-every", "0"]),
+        ("--keep-every 1.5", ["simulate", "GOOD", "--keep-every", "1.5"]),
+        ("--x0 three numbers", ["simulate", "GOOD", "--x0", "0", "0.01", "0"]),
+        ("--x0 nan", ["simulate", "GOOD", "--x0", "0", "nan"]),
+        ("--method unknown", ["simulate", "GOOD", "--method", "euler"]),
+        ("--rho zero", ["flutter", "GOOD", "--rho", "0"]),
+        ("--n-grid 3e8", ["flutter", "GOOD", "--n-grid", "3e8"]),
+        ("--n-grid 2", ["flutter", "GOOD", "--n-grid", "2"]),
+        ("--n-grid text", ["flutter", "GOOD", "--n-grid", "many"]),
+        ("--U-max negative", ["flutter", "GOOD", "--U-max", "-30"]),
+        ("--method state-space without model", ["flutter", "streamlined-flat-plate-nomodel",
+                                                "--method", "state-space"]),
+        ("case missing", ["flutter", "no-such-case"]),
+        ("--out is a file", ["flutter", "GOOD", "--out", "AFILE"]),
+        ("--out under a file", ["flutter", "GOOD", "--out", "AFILE/sub"]),
+        ("reproduce --rho text", ["reproduce", "--rho", "heavy"]),
+        ("fit missing data", ["fit", "nowhere.csv"]),
+        ("fit --groups bad", ["fit", "DATA", "--groups", "x"]),
+        ("fit --n-starts 0", ["fit", "DATA", "--n-starts", "0"]),
+        ("unknown command", ["fly", "GOOD"]),
+        ("unknown option", ["flutter", "GOOD", "--speed", "3"]),
+    ]
+
+
+def _run(argv, cwd, timeout=120):
+    return subprocess.run(COMMAND + [str(a) for a in argv], cwd=cwd, capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def _temporaries(folder: Path) -> list[Path]:
+    return [p for p in folder.rglob("*") if TMP_MARK in p.name or p.name.startswith(".tmp")]
+
+
+def check_bad_input(work: Path, failures: list[str]) -> int:
+    """Each bad case file and option: status 2, one error line, no traceback, no output."""
+    (work / "AFILE").write_text("")
+    good = work / "good.toml"
+    good.write_text(GOOD)
+    nomodel = work / "nomodel.toml"
+    nomodel.write_text("rho = 1.25\n" + SECTION + "[derivatives]\nflat_plate = true\n")
+    data = work / "data.csv"
+    _run(["fit", "--help"], work)  # warm the file cache
+    data.write_text("# source: adversarial\n# convention: scanlan\nU_red,H1,H2,H3,H4,A1,A2,A3,A4\n"
+                    + "".join(f"{u},-{u},0.1,-{u},0.1,0.1,-0.1,0.1,0.1\n" for u in (2, 4, 6, 8)))
+    runs = []
+    for name, text in _case_variants().items():
+        path = work / f"bad-{len(runs)}.toml"
+        path.write_bytes(text.encode("utf-8", errors="surrogateescape"))
+        for command in ("flutter", "simulate"):
+            runs.append((f"case file: {name} ({command})", [command, path, "--out",
+                                                              work / "o-bad"]))
+    for name, argv in _option_variants():
+        argv = [{"GOOD": good, "AFILE": work / "AFILE", "AFILE/sub": work / "AFILE" / "sub",
+                 "DATA": data, "streamlined-flat-plate-nomodel": nomodel}.get(a, a)
+                for a in argv]
+        if "--out" not in argv and argv[0] != "fly":
+            argv += ["--out", work / "o-bad"]
+        runs.append((f"option: {name}", argv))
+    for what, argv in runs:
+        out = _run(argv, work)
+        lines = out.stderr.strip().splitlines()
+        errors = [line for line in lines if ": error:" in line]
+        problems = []
+        if out.returncode != 2:
+            problems.append(f"status {out.returncode}")
+        if "Traceback" in out.stderr:
+            problems.append("traceback")
+        if len(errors) != 1:
+            problems.append(f"{len(errors)} error lines")
+        if (work / "o-bad").exists():
+            problems.append("wrote output")
+            shutil.rmtree(work / "o-bad")
+        if problems:
+            failures.append(f"{what}: {', '.join(problems)}: {out.stderr.strip()[-300:]}")
+        else:
+            print(f"  ok  {what}: {errors[0][:110]}")
+    # valid but implausible: runs, one warning line
+    heavy = work / "heavy.toml"
+    heavy.write_text(GOOD.replace("rho = 1.25", "rho = 1250.0"))
+    out = _run(["flutter", heavy, "--n-grid", "20", "--out", work / "o-heavy"], work)
+    warnings = [line for line in out.stderr.splitlines() if ": warning:" in line]
+    if out.returncode != 0 or len(warnings) != 1 or "Traceback" in out.stderr:
+        failures.append(f"rho = 1250: status {out.returncode}, {len(warnings)} warnings: "
+                        f"{out.stderr.strip()[-300:]}")
+    else:
+        print(f"  ok  rho = 1250 runs with {warnings[0][:100]}")
+    return len(runs) + 1
+
+
+def _manifest_consistent(folder: Path) -> str | None:
+    """None if ``folder`` holds a whole result (or nothing); else what is wrong."""
+    if not folder.exists():
+        return None
+    names = sorted(p.name for p in folder.iterdir())
+    manifest = folder / "manifest.json"
+    if not manifest.exists():
+        return None if not names else f"files without a manifest: {names}"
+    try:
+        m = json.loads(manifest.read_text())
+    except ValueError as err:
+        return f"manifest not JSON: {err}"
+    for entry in m["files"]:
+        f = folder / entry["file"]
+        if not f.is_file():
+            return f"listed file missing: {entry['file']}"
+        if hashlib.sha256(f.read_bytes()).hexdigest() != entry["sha256"]:
+            return f"listed file differs from the manifest: {entry['file']}"
+    return None
+
+
+def check_kills(work: Path, n_kills: int, rng: random.Random, failures: list[str]) -> int:
+    """Kill reproduce/simulate at random moments; no temporaries, folders whole."""
+    jobs = [
+        (["reproduce", "--force"], 7.0),
+        (["simulate", "bluff-2", "--t-end", "30", "--force"], 3.5),
+    ]
+    sigs = [signal.SIGTERM, signal.SIGINT, signal.SIGKILL]
+    for k in range(n_kills):
+        argv, typical = jobs[k % len(jobs)]
+        out = work / f"kill-{argv[0]}"
+        sig = sigs[rng.randrange(len(sigs))]
+        delay = rng.uniform(0.05, typical * 1.1)
+        proc = subprocess.Popen(COMMAND + argv + ["--out", str(out)], cwd=work,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        time.sleep(delay)
+        finished = proc.poll() is not None
+        if not finished:
+            proc.send_signal(sig)
+        try:
+            _, err = proc.communicate(timeout=120)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            _, err = proc.communicate()
+            failures.append(f"kill {k}: {argv[0]} did not stop after {sig.name}")
+            continue
+        left = _temporaries(work)
+        wrong = _manifest_consistent(out)
+        what = (f"kill {k:2d}: {argv[0]:<9} {'finished' if finished else sig.name:<8} at "
+                f"{delay:5.2f} s, status {proc.returncode}")
+        problems = []
+        if left:
+            problems.append(f"temporary files left: {[str(p.relative_to(work)) for p in left]}")
+            for p in left:
+                p.unlink()
+        if wrong:
+            problems.append(wrong)
+        if "Traceback" in err:
+            problems.append("traceback: " + err.strip().splitlines()[-1])
+        if problems:
+            failures.append(f"{what}: {'; '.join(problems)}")
+        else:
+            print(f"  ok  {what}")
+    return n_kills
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--kills", type=int, default=20, help="kills (default: 20)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the kill moments")
+    parser.add_argument("--keep", action="store_true", help="keep the work folder")
+    args = parser.parse_args(argv)
+    rng = random.Random(args.seed)
+    work = Path(tempfile.mkdtemp(prefix="indicial-adversarial-"))
+    failures: list[str] = []
+    t0 = time.perf_counter()
+    try:
+        print("bad input through the command line:")
+        n_bad = check_bad_input(work, failures)
+        print(f"kills at random moments (seed {args.seed}):")
+        n_kill = check_kills(work, args.kills, rng, failures)
+    finally:
+        if not args.keep:
+            shutil.rmtree(work, ignore_errors=True)
+        else:
+            print(f"work folder kept: {work}")
+    for f in failures:
+        print(f"FAIL {f}")
+    print(f"{n_bad} bad-input cases and {n_kill} kills in {time.perf_counter() - t0:.0f} s: "
+          f"{len(failures)} failures")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
