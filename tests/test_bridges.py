@@ -544,3 +544,47 @@ def test_shipped_flutterbridge_files_are_the_raw_data(i):
     assert [ad[k] for k in ("Cd", "dCd", "Cl", "dCl", "Cm", "dCm", "D")] == \
         [P[k] for k in ("Cd", "dCd", "Cl", "dCl", "Cm", "dCm", "D")]
     assert b["B"] == P["B"]
+
+
+# --------------------------------------------------------------------------- published numbers
+
+
+def test_1_1a_flutter_speed_both_flat_plates():
+    from indicial import eigen_flutter
+
+    bench = read_bridge_case("iabse-1.1a")
+    full = read_bridge_case("iabse-1.1a", pitch_inertia=True)
+    r_b = eigen_flutter(bench.structure, bench.aerodynamics, bench.rho, U_max=150)
+    r_f = eigen_flutter(full.structure, full.aerodynamics, full.rho, U_max=150)
+    assert r_b.U == pytest.approx(77.45, rel=1e-3)            # published
+    assert 0.995 < r_f.U / r_b.U < 0.999                       # complete Theodorsen ~0.3 % less
+
+
+def test_1_1c_flutter_speed():
+    from indicial import eigen_flutter
+
+    case = read_bridge_case("iabse-1.1c")
+    r = eigen_flutter(case.structure, case.aerodynamics, case.rho, U_min=1.0, U_max=120)
+    assert r.U == pytest.approx(72.3, rel=0.01) and r.branch == "torsion"
+
+
+def test_2a_flutter_speed_and_mode_9_with_the_benchmarks_recipe():
+    from indicial import eigen_flutter
+
+    case = read_bridge_case("iabse-2a")
+    pub = case.published
+    r = eigen_flutter(case.structure, case.aerodynamics, case.rho, U_min=1.0, U_max=100)
+    assert r.U == pytest.approx(pub["flutter_speed"], rel=0.01) and r.branch == "mode 9"
+    sweep = eigen_flutter(case.structure, case.aerodynamics, case.rho, U_min=15.0,
+                          U_max=68.0, n_grid=54).sweep
+    j = list(sweep.branches).index("mode 9")
+    U = np.asarray(sweep.U)
+    for u, f, zeta in zip(pub["mode9_U"], pub["mode9_f"], pub["mode9_zeta"]):
+        i = int(np.argmin(np.abs(U - u)))
+        assert U[i] == pytest.approx(u, abs=1e-9)
+        tol = 0.15 if u == 68.0 else 0.1                       # the source's tolerances
+        assert np.asarray(sweep.frequency)[j, i] == pytest.approx(f, rel=tol)
+        assert np.asarray(sweep.damping)[j, i] == pytest.approx(zeta, rel=tol)
+    phys = read_bridge_case("iabse-2a", mode_convention="z-up/wind+y/rx-right-hand")
+    r_p = eigen_flutter(phys.structure, phys.aerodynamics, phys.rho, U_min=1.0, U_max=100)
+    assert r_p.U < 0.98 * r.U                                  # the flip matters on 2a
