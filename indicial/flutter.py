@@ -30,8 +30,6 @@ from .loads import as_load_model
 from .statespace import assemble
 from .structure import ModalStructure, as_structure
 
-#: Branch names of a 2-DoF section (a structure names its own: ``structure.branches``).
-BRANCHES = ("heave", "torsion")
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,7 +53,7 @@ class FlutterSweep:
     U: np.ndarray
     frequency: np.ndarray
     damping: np.ndarray
-    branches: tuple[str, ...] = BRANCHES
+    branches: tuple[str, ...] = ()
 
     def plot(self, axes=None, **kwargs):
         """Frequency and damping against wind speed (see :func:`indicial.plotting.plot_sweep`)."""

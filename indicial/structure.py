@@ -261,6 +261,55 @@ class ModalStructure:
         """Whether any coordinate moves the deck laterally."""
         return bool(np.any(self.shapes[:, 0]))
 
+    def with_damping(self, zeta) -> "ModalStructure":
+        """The structure with structural damping ratio ``zeta`` in every coordinate.
+
+        ``C = 2 zeta sqrt(K M)`` for uncoupled coordinates (``2 m omega zeta`` each); on
+        coupled coordinates (a section with static unbalance) each coordinate's own
+        ``2 zeta sqrt(k_ii m_ii)`` on the diagonal, as :class:`~indicial.Section` does.
+
+        Raises
+        ------
+        ValueError
+            If ``zeta`` is not in ``[0, 1)``.
+        """
+        import dataclasses
+
+        zeta = _checks.in_range("damping", zeta, 0.0, 1.0, hi_open=True)
+        c = 2 * zeta * np.sqrt(np.diag(self.stiffness) * np.diag(self.mass))
+        return dataclasses.replace(self, damping=np.diag(c))
+
+    def select(self, indices) -> "ModalStructure":
+        """The structure restricted to some coordinates (a subset of the modes).
+
+        Parameters
+        ----------
+        indices : sequence of int
+            Zero-based indices of the coordinates to keep, in the order given.
+
+        Raises
+        ------
+        ValueError
+            If an index is out of range or repeated, or none is given.
+        """
+        import dataclasses
+
+        idx = [int(i) for i in indices]
+        N = self.n_coordinates
+        bad = [i for i in idx if not 0 <= i < N]
+        if not idx or bad or len(set(idx)) != len(idx):
+            raise ValueError(
+                f"indices must be distinct coordinates in 0..{N - 1} (modes 1..{N}), got {idx}"
+            )
+        sub = np.ix_(idx, idx)
+        return dataclasses.replace(
+            self, mass=self.mass[sub], damping=self.damping[sub], stiffness=self.stiffness[sub],
+            shapes=self.shapes[:, :, idx], force_signs=self.force_signs[idx],
+            coordinates=tuple(self.coordinates[i] for i in idx),
+            branches=tuple(self.branches[i] for i in idx),
+            force_names=tuple(self.force_names[i] for i in idx),
+        )
+
     def modal_integral(self, force_component: int, motion_component: int) -> np.ndarray:
         """``sum_n w_n Phi_n[c1]^T Phi_n[c2]`` (N x N) for components 0, 1, 2 = p, y, alpha."""
         return self._blocks[force_component, motion_component]

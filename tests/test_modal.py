@@ -282,3 +282,24 @@ def test_from_modes_nan_and_degrees():
 def test_as_structure_refuses_other_things():
     with pytest.raises(ValueError, match="structure must be a Section, Section3 or ModalStructure"):
         as_structure({"m": 1.0})
+
+
+def test_with_damping_and_select():
+    """One damping ratio for every coordinate is the section's own damping formula;
+    a subset of the modes keeps their matrices and names."""
+    import dataclasses
+
+    s = presets.STREAMLINED_SECTION
+    st = as_structure(s)
+    same = dataclasses.replace(s, zeta_heave=0.01, zeta_torsion=0.01)
+    assert np.allclose(st.with_damping(0.01).damping, same.damping_matrix, rtol=1e-14)
+    rng = np.random.default_rng(0)
+    bridge = _random_bridge(rng)
+    sub = bridge.select([2, 0])
+    assert sub.branches == ("mode 3", "mode 1")
+    assert np.allclose(sub.mass, np.diag(np.diag(bridge.mass)[[2, 0]]))
+    assert np.allclose(sub.modal_integral(1, 2), bridge.modal_integral(1, 2)[np.ix_([2, 0], [2, 0])])
+    with pytest.raises(ValueError, match="distinct coordinates in 0..3"):
+        bridge.select([0, 0])
+    with pytest.raises(ValueError, match="damping"):
+        bridge.with_damping(1.5)
