@@ -36,9 +36,11 @@ from __future__ import annotations
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
+import warnings
+
 import numpy as np
 
-from . import _checks
+from . import _checks, _threads
 from .records import Response, _check_section, check_forces, initial_state, time_grid
 from .statespace import assemble
 
@@ -136,7 +138,8 @@ def discretise(structure, model, U: float, rho: float, dt: float,
         M = np.zeros((n + m, n + m))
         M[:n, :n] = A * dt
         M[:n, n:] = B * dt
-        E = expm(M)
+        with _threads.limited():
+            E = expm(M)
         Phi, Gamma = E[:n, :n], E[:n, n:]
     else:
         # [x; f; df] with f' = df / dt over the step: exp gives Phi, Gamma0, Gamma1 with
@@ -145,7 +148,8 @@ def discretise(structure, model, U: float, rho: float, dt: float,
         M[:n, :n] = A * dt
         M[:n, n:n + m] = B * dt
         M[n:n + m, n + m:] = np.eye(m)
-        E = expm(M)
+        with _threads.limited():
+            E = expm(M)
         Phi = E[:n, :n]
         G0, G1 = E[:n, n:n + m], E[:n, n + m:]
         Gamma = np.hstack([G0 - G1, G1])
@@ -154,6 +158,98 @@ def discretise(structure, model, U: float, rho: float, dt: float,
 
 
 # --------------------------------------------------------------------------- the recurrence
+
+#: Entries below this magnitude are flushed to zero in the powers of ``Phi`` and in
+#: the carried state: far below anything a double result can show next to O(1) values,
+#: and far above the subnormal range, where arithmetic runs 2-10 times slower.
+_TINY = 1e-250
+#: State count from which the recurrence runs in modal coordinates (when well posed).
+MODAL_MIN = 40
+#: Largest condition number of the modal basis accepted (errors ~ cond * eps).
+MODAL_COND_MAX = 1e6
+
+
+class DenseFallbackWarning(UserWarning):
+    """The modal propagation was refused (ill-conditioned modal basis); dense used."""
+
+
+def _flush(a: np.ndarray) -> np.ndarray:
+    """Zero the entries of ``a`` below :data:`_TINY` in magnitude (in place)."""
+    if a.size and np.abs(a).min(initial=np.inf) < _TINY:
+        a[np.abs(a) < _TINY] = 0.0
+    return a
+
+
+def _powers(Phi: np.ndarray, L: int) -> np.ndarray:
+    """``P[j] = Phi^j`` for ``j = 0..L`` (tiny entries flushed)."""
+    n = Phi.shape[0]
+    P = np.empty((L + 1, n, n))
+    P[0] = np.eye(n)
+    for j in range(1, L + 1):
+        np.matmul(Phi, P[j - 1], out=P[j])
+        _flush(P[j])
+    return P
+
+
+def _recur(Psi, s0: np.ndarray, e, count: int, L: int, diag: bool = False) -> np.ndarray:
+    """``s[0] = s0``, ``s[k+1] = Psi s[k] + e[k]`` for ``k < count``: all ``count + 1`` states.
+
+    The factored form: blocks of ``L``; the block sums ``E_k = sum_i Psi^(L-1-i) e[kL+i]``
+    by Horner's rule (``L`` products ``(nb, n) (n, n)``), the block starts by the same
+    recursion with ``Psi^L``, then the states inside the blocks by the plain recursion
+    run across all blocks at once: ``2 n^2`` multiply-adds per step whatever the input
+    (no identity-matrix input of size ``(L n)^2``), rounding that of the plain loop.
+    ``diag``: ``Psi`` is the diagonal ``(n,)`` of a diagonal (complex) matrix, O(n).
+    ``e`` is ``None`` for no input.
+    """
+    n = s0.shape[0]
+    dtype = np.result_type(s0, Psi, np.float64 if e is None else e)
+    if diag:
+        def step(x, out):
+            np.multiply(x, Psi, out=out)
+    else:
+        PT = Psi.T
+
+        def step(x, out):
+            np.matmul(x, PT, out=out)
+    if count <= 2 * L:
+        out = np.empty((count + 1, n), dtype)
+        out[0] = s0
+        for k in range(count):
+            step(out[k], out[k + 1])
+            if e is not None:
+                out[k + 1] += e[k]
+        return out
+    nb = -(-count // L)
+    PsiL = Psi ** L if diag else _powers_last(Psi, L)
+    if e is not None:
+        eb = np.zeros((nb, L, n), dtype)
+        eb.reshape(nb * L, n)[:count] = e
+        E = eb[:, 0].copy()
+        tmp = np.empty_like(E)
+        for i in range(1, L):
+            step(E, tmp)
+            np.add(tmp, eb[:, i], out=E)
+        starts = _recur(PsiL, s0, E, nb, L, diag)
+    else:
+        eb = None
+        starts = _recur(PsiL, s0, None, nb, L, diag)
+    full = np.empty((nb * L + 1, n), dtype)
+    Sb = full[:nb * L].reshape(nb, L, n)
+    Sb[:, 0] = starts[:nb]
+    for j in range(L - 1):
+        step(Sb[:, j], Sb[:, j + 1])
+        if eb is not None:
+            Sb[:, j + 1] += eb[:, j]
+    full[nb * L] = starts[nb]
+    return full[:count + 1]
+
+
+def _powers_last(Psi: np.ndarray, L: int) -> np.ndarray:
+    Q = Psi.copy()
+    for _ in range(L - 1):
+        Q = Q @ Psi
+    return _flush(Q)
 
 
 def propagate(Phi: np.ndarray, x0: np.ndarray, n_out: int, Gamma=None, u=None,
@@ -186,60 +282,15 @@ def propagate(Phi: np.ndarray, x0: np.ndarray, n_out: int, Gamma=None, u=None,
     >>> bool(np.allclose(x[49], np.linalg.matrix_power(Phi, 49) @ [1.0, 0.0]))
     True
     """
-    n = Phi.shape[0]
-    L = block
-    if u is not None and Gamma is not None:
-        m = Gamma.shape[1]
-    elif u is not None:
-        m = n
     steps = n_out - 1
-    if steps <= 2 * L:
-        x = np.empty((n_out, n))
-        x[0] = x0
-        if u is None:
-            for k in range(steps):
-                x[k + 1] = Phi @ x[k]
-        else:
-            g = u if Gamma is None else u @ Gamma.T
-            for k in range(steps):
-                x[k + 1] = Phi @ x[k] + g[k]
-        return x
-
-    nb = -(-steps // L)  # blocks of L steps
-    P = np.empty((L + 1, n, n))  # P[j] = Phi^j
-    P[0] = np.eye(n)
-    for j in range(1, L + 1):
-        P[j] = Phi @ P[j - 1]
-
-    if u is not None:
-        # Forced part inside each block from a zero start: F[k, j-1] = x[kL + j] for
-        # j = 1..L, F[k, j-1] = sum_{i<j} Phi^{j-1-i} Gamma u[kL+i] (block Toeplitz).
-        G = np.eye(n) if Gamma is None else Gamma
-        PG = P[:L] @ G  # (L, n, m): Phi^d Gamma
-        W = np.zeros((L * m, L * n))
-        for i in range(L):
-            for j in range(i + 1, L + 1):
-                W[i * m:(i + 1) * m, (j - 1) * n:j * n] = PG[j - 1 - i].T
-        up = np.zeros((nb * L, m))
-        up[:steps] = u
-        F = (up.reshape(nb, L * m) @ W).reshape(nb, L, n)
-        e = F[:, L - 1, :]
-        starts = propagate(P[L], x0, nb + 1, None, e, block)
-    else:
-        F = None
-        starts = propagate(P[L], x0, nb + 1, None, None, block)
-
-    # x[kL + j] = Phi^j s_k + F[k, j-1] for j = 0..L-1 (no forced part at j = 0).
-    Pcat = P[:L].transpose(2, 0, 1).reshape(n, L * n)  # column block j is (Phi^j)^T
-    X = (starts[:nb] @ Pcat).reshape(nb, L, n)
-    if F is not None:
-        X[:, 1:, :] += F[:, :L - 1, :]
-    out = np.empty((n_out, n))
-    flat = X.reshape(nb * L, n)
-    out[: min(n_out, nb * L)] = flat[:n_out]
-    if n_out > nb * L:
-        out[nb * L] = starts[nb]
-    return out
+    with _threads.limited():
+        g = None
+        if u is not None:
+            g = np.asarray(u, dtype=float)[:steps]
+            if Gamma is not None:
+                g = g @ np.asarray(Gamma, dtype=float).T
+        return _recur(np.asarray(Phi, dtype=float), np.asarray(x0, dtype=float), g,
+                      steps, block)
 
 
 def _forced_blocks(P: np.ndarray, G: np.ndarray, L: int, rows: np.ndarray | None = None):
@@ -259,51 +310,239 @@ def _forced_blocks(P: np.ndarray, G: np.ndarray, L: int, rows: np.ndarray | None
     return W
 
 
+class _DensePlan:
+    """The input-free parts of the blocked recurrence for outputs, built once per run.
+
+    Blocks of ``L`` steps: the outputs inside a block from its start state,
+    ``rows Phi^j s_k`` (one product for all blocks), and from its inputs, the
+    block-Toeplitz products of the Markov parameters ``rows Phi^d Gamma`` (the lower
+    triangle only); the block start states from their own recursion in factored form
+    (:func:`_recur`).
+    """
+
+    modal = False
+    reason = None
+
+    def __init__(self, Phi, rows, Gamma=None, block: int = _BLOCK):
+        self.Phi = Phi = np.asarray(Phi, dtype=float)
+        n = Phi.shape[0]
+        self.n, self.p, self.L = n, rows.shape[0], block
+        self.rows = rows
+        L, p = block, self.p
+        self.P = P = _powers(Phi, L)
+        self.RPcat = (rows @ P[:L]).transpose(2, 0, 1).reshape(n, L * p)
+        self.G = None if Gamma is None else np.asarray(Gamma, dtype=float)
+        if self.G is not None:
+            G = self.G
+            self.m = G.shape[1]
+            PG = P[:L] @ G  # (L, n, m)
+            # block end state from the block's inputs: sum_i Phi^(L-1-i) G u_i
+            self.Wend = np.concatenate([PG[L - 1 - i].T for i in range(L)], axis=0)
+            # outputs at j = 1..L-1 from the inputs i < j
+            RPG = rows @ PG  # (L, p, m): rows Phi^d G
+            self.Wy = [np.concatenate([RPG[j - 1 - i].T for i in range(j)], axis=0)
+                       for j in range(1, L)]
+
+    def to_working(self, x):
+        return np.array(x, dtype=float)
+
+    def from_working(self, c):
+        return c
+
+    def run(self, c0, steps: int, u=None, out=None):
+        """Outputs ``rows x[k]``, ``k < steps`` (into ``out``, shape (steps, p)) and ``x[steps]``."""
+        L, p = self.L, self.p
+        Y = np.empty((steps, p)) if out is None else out
+        if steps <= 2 * L:
+            g = None if u is None else u[:steps] @ self.G.T
+            C = _recur(self.Phi, c0, g, steps, L)
+            np.matmul(C[:steps], self.rows.T, out=Y)
+            return Y, _flush(C[steps].copy())
+        nb = -(-steps // L)
+        r = steps - (nb - 1) * L  # steps taken in the last block, 1..L
+        if u is not None:
+            m = self.m
+            up = np.zeros((nb * L, m))
+            up[:steps] = u[:steps]
+            ub = up.reshape(nb, L * m)
+            starts = _recur(self.P[L], c0, ub @ self.Wend, nb, L)
+        else:
+            starts = _recur(self.P[L], c0, None, nb, L)
+        full = steps == nb * L
+        Yall = Y if full else np.empty((nb * L, p))
+        Yb = Yall.reshape(nb, L * p)
+        np.matmul(starts[:nb], self.RPcat, out=Yb)
+        if u is not None:
+            tmp = np.empty((nb, p))
+            for j in range(1, L):
+                np.matmul(ub[:, :j * m], self.Wy[j - 1], out=tmp)
+                Yb[:, j * p:(j + 1) * p] += tmp
+        if not full:
+            Y[:] = Yall[:steps]
+        # the state after the last (partial) block: the plain recursion over r steps
+        c = starts[nb - 1]
+        base = (nb - 1) * L
+        for i in range(r):
+            c = self.Phi @ c
+            if u is not None:
+                c = c + self.G @ up[base + i]
+        return Y, _flush(c)
+
+
+#: Steps per piece of the modal path (its work arrays stay in cache).
+_MODAL_PIECE = 4096
+
+
+class _ModalPlan:
+    """The recurrence in modal coordinates: O(n) per step plus the input and output maps.
+
+    ``Phi = V diag(lambda) V^-1``. The working state is real: per complex pair
+    ``lambda`` (one of each, eigenvector ``v = v_r + i v_i``) the real and imaginary
+    parts of ``z`` with ``z <- lambda z + w``, then one coordinate per real eigenvalue;
+    ``x = Tw s`` with the columns ``v_r, -v_i`` per pair and ``v`` per real root, so
+    ``x = sum Re(z v) + sum c v``. Per piece of steps: the inputs in modal coordinates
+    (one product), the diagonal recursion (:func:`_scan`, elementwise), the outputs
+    (one product). ``reason`` says why a basis was refused (then ``ok`` is false).
+    """
+
+    modal = True
+
+    def __init__(self, Phi, rows, Gamma=None):
+        Phi = np.asarray(Phi, dtype=float)
+        n = Phi.shape[0]
+        self.n, self.p = n, rows.shape[0]
+        self.ok, self.reason = False, None
+        lam, V = np.linalg.eig(Phi)
+        real = np.flatnonzero(lam.imag == 0)
+        cplx = np.flatnonzero(lam.imag > 0)
+        if real.size + 2 * cplx.size != n:
+            self.reason = "its eigenvalues are not in exact conjugate pairs"
+            return
+        nc = cplx.size
+        Tw = np.empty((n, n))
+        Tw[:, 0:2 * nc:2] = V[:, cplx].real
+        Tw[:, 1:2 * nc:2] = -V[:, cplx].imag
+        Tw[:, 2 * nc:] = V[:, real].real
+        cond = np.linalg.cond(Tw)
+        if not np.isfinite(cond) or cond > MODAL_COND_MAX:
+            self.reason = (f"its modal basis has condition number {cond:.3g} > "
+                           f"{MODAL_COND_MAX:.0e} (nearly defective Phi)")
+            return
+        self.ok = True
+        self.cond = float(cond)
+        self.nc = nc
+        self.T = Tw
+        self.Tinv = np.linalg.inv(Tw)
+        self.mu_c = lam[cplx]
+        self.mu_r = lam[real].real
+        self.R = np.ascontiguousarray((rows @ Tw).T)  # (n, p)
+        self.G = None if Gamma is None else np.ascontiguousarray((self.Tinv @ Gamma).T)
+
+    def to_working(self, x):
+        return self.Tinv @ np.asarray(x, dtype=float)
+
+    def from_working(self, s):
+        return self.T @ s
+
+    def run(self, s0, steps: int, u=None, out=None):
+        n, nc = self.n, self.nc
+        Y = np.empty((steps, self.p)) if out is None else out
+        s = np.array(s0, dtype=float)
+        S = np.empty((min(steps, _MODAL_PIECE) + 1, n))
+        W = None if u is None else np.empty((min(steps, _MODAL_PIECE), n))
+        for a in range(0, steps, _MODAL_PIECE):
+            k = min(_MODAL_PIECE, steps - a)
+            Sk = S[:k + 1]
+            wc = wr = None
+            if u is not None:
+                Wk = W[:k]
+                np.matmul(u[a:a + k], self.G, out=Wk)
+                wc, wr = Wk[:, :2 * nc].view(complex), Wk[:, 2 * nc:]
+            _scan(self.mu_c, s[:2 * nc].view(complex), wc, Sk[:, :2 * nc].view(complex), k)
+            _scan(self.mu_r, s[2 * nc:], wr, Sk[:, 2 * nc:], k)
+            np.matmul(Sk[:k], self.R, out=Y[a:a + k])
+            s = _flush(Sk[k].copy())
+        return Y, s
+
+
+def _scan(mu, s0, w, out, count: int, L: int = 16):
+    """``out[0] = s0``, ``out[k+1] = mu * out[k] + w[k]`` for ``k < count``, elementwise.
+
+    ``mu`` (n,), ``w`` (count, n) or None, ``out`` (count + 1, n), views allowed. Blocks of
+    ``L``: block sums by Horner's rule, block starts by the same scan with ``mu^L``,
+    then the plain recursion inside all blocks at once.
+    """
+    n = mu.shape[0]
+    if n == 0:
+        return out
+    if count <= 2 * L:
+        out[0] = s0
+        for k in range(count):
+            np.multiply(out[k], mu, out=out[k + 1])
+            if w is not None:
+                out[k + 1] += w[k]
+        return out
+    nb = count // L
+    full = nb * L
+    starts = np.empty((nb + 1, n), out.dtype)
+    if w is not None:
+        wb = w[:full].reshape(nb, L, n)
+        E = wb[:, 0].copy()
+        for i in range(1, L):
+            E *= mu
+            E += wb[:, i]
+        _scan(mu ** L, s0, E, starts, nb, L)
+    else:
+        _scan(mu ** L, s0, None, starts, nb, L)
+    ob = out[:full].reshape(nb, L, n)
+    ob[:, 0] = starts[:nb]
+    for j in range(L - 1):
+        np.multiply(ob[:, j], mu, out=ob[:, j + 1])
+        if w is not None:
+            ob[:, j + 1] += wb[:, j]
+    out[full] = starts[nb]
+    for k in range(full, count):
+        np.multiply(out[k], mu, out=out[k + 1])
+        if w is not None:
+            out[k + 1] += w[k]
+    return out
+
+
+def _plan_for(Phi, rows, Gamma, block, modal=None):
+    """The modal plan from :data:`MODAL_MIN` states on (``modal=None``) or when asked,
+    unless its basis is ill-conditioned: then the dense one, with a warning."""
+    n = np.shape(Phi)[0]
+    if modal or (modal is None and n >= MODAL_MIN):
+        plan = _ModalPlan(Phi, rows, Gamma)
+        if plan.ok:
+            return plan
+        warnings.warn(
+            f"recursive engine: Phi ({n} states) is not propagated in modal coordinates "
+            f"because {plan.reason}; the dense form is used instead (exact, slower)",
+            DenseFallbackWarning, stacklevel=3)
+    return _DensePlan(Phi, rows, Gamma, block)
+
+
 def propagate_outputs(Phi: np.ndarray, x0: np.ndarray, steps: int, rows: np.ndarray,
-                      Gamma=None, u=None, block: int = _BLOCK):
+                      Gamma=None, u=None, block: int = _BLOCK, *, modal: bool | None = None):
     """Outputs ``rows @ x[k]`` for ``k = 0 .. steps - 1`` and the state ``x[steps]``.
 
     The recurrence of :func:`propagate`; the outputs are formed block by block from
     the block start states (``rows Phi^j s_k``) without the full state record.
+
+    ``modal``: run in modal coordinates (``None``: from :data:`MODAL_MIN` states on),
+    falling back to the dense form with a :class:`DenseFallbackWarning` when the modal
+    basis is ill-conditioned (condition number above :data:`MODAL_COND_MAX`).
 
     Returns
     -------
     Y : ndarray, shape (steps, p)
     x_end : ndarray, shape (n,)
     """
-    n = Phi.shape[0]
-    L = block
-    if steps <= 2 * L:
-        X = propagate(Phi, x0, steps + 1, Gamma, u, block)
-        return X[:steps] @ rows.T, X[steps].copy()
-    p = rows.shape[0]
-    nb = -(-steps // L)
-    P = np.empty((L + 1, n, n))
-    P[0] = np.eye(n)
-    for j in range(1, L + 1):
-        P[j] = Phi @ P[j - 1]
-    Y = np.empty((nb * L, p))
-    Yb = Y.reshape(nb, L * p)
-    RPcat = (rows @ P[:L]).transpose(2, 0, 1).reshape(n, L * p)  # block j: (rows Phi^j)^T
-    r = steps - (nb - 1) * L  # steps taken in the last block, 1..L
-    if u is not None:
-        G = np.eye(n) if Gamma is None else Gamma
-        m = G.shape[1]
-        up = np.zeros((nb * L, m))
-        up[:steps] = u
-        ub = up.reshape(nb, L * m)
-        W = _forced_blocks(P, G, L)  # states, for the block ends
-        e = ub @ W[:, (L - 1) * n:]
-        starts = propagate(P[L], x0, nb + 1, None, e, block)
-        Wy = _forced_blocks(P, G, L, rows)  # outputs at j = 1..L
-        np.matmul(starts[:nb], RPcat, out=Yb)
-        Yb[:, p:] += ub @ Wy[:, :(L - 1) * p]
-        x_end = P[r] @ starts[nb - 1] + ub[nb - 1] @ W[:, (r - 1) * n:r * n]
-    else:
-        starts = propagate(P[L], x0, nb + 1, None, None, block)
-        np.matmul(starts[:nb], RPcat, out=Yb)
-        x_end = P[r] @ starts[nb - 1]
-    return Y[:steps], x_end
+    with _threads.limited():
+        plan = _plan_for(Phi, rows, Gamma, block, modal)
+        Y, c = plan.run(plan.to_working(np.asarray(x0, dtype=float)), steps, u)
+        return Y, plan.from_working(c)
 
 
 # --------------------------------------------------------------------------- public API
@@ -365,16 +604,54 @@ def stream(
 
 def _stream(disc: Discrete, U: float, n_steps: int, x0: np.ndarray, f, keep: int,
             chunk: int) -> Iterator[Response]:
+    for idx, Y in _chunks(disc, n_steps, x0, f, keep, chunk):
+        N = disc.n_coordinates
+        Y = Y.T
+        yield Response(
+            t=idx * disc.dt, q=Y[:N], qdot=Y[N:2 * N], forces=Y[2 * N:], U=U,
+            method="recursive", dt=disc.dt * keep, coordinates=disc.coordinates,
+            force_names=disc.force_names,
+        )
+
+
+def _record(disc: Discrete, U: float, n_steps: int, x0: np.ndarray, f, keep: int,
+            chunk: int = CHUNK) -> Response:
+    """The whole record, written chunk by chunk into one preallocated array.
+
+    The array is ``(samples, 3N)``, filled in place by the engine (no concatenation,
+    no transposed copy); ``q``, ``qdot`` and ``forces`` are row views of its transpose.
+    """
+    N = disc.n_coordinates
+    n_kept = n_steps // keep + 1
+    record = np.empty((n_kept, 3 * N))
+    for _ in _chunks(disc, n_steps, x0, f, keep, chunk, record):
+        pass
+    t = np.arange(n_kept) * (keep * disc.dt)
+    Y = record.T
+    return Response(t=t, q=Y[:N], qdot=Y[N:2 * N], forces=Y[2 * N:], U=U,
+                    method="recursive", dt=disc.dt * keep, coordinates=disc.coordinates,
+                    force_names=disc.force_names)
+
+
+def _chunks(disc: Discrete, n_steps: int, x0: np.ndarray, f, keep: int, chunk: int,
+            record: np.ndarray | None = None):
+    """``(sample indices, outputs (k, 3N))`` per chunk: q, q', self-excited forces.
+
+    With ``record`` (``(n_steps // keep + 1, 3N)``) the outputs are written into it
+    and the yielded arrays are views of it.
+    """
     n = disc.Phi.shape[0]
     N = disc.n_coordinates
-    state = np.zeros(n)
-    state[:2 * N] = x0
-    dt = disc.dt
-    C, D = disc.C, disc.D
+    DT = np.ascontiguousarray(disc.D[N:].T)
     # Recorded outputs: the structural states (q, q') and the self-excited forces.
     rows = np.zeros((3 * N, n))
     rows[:2 * N, :2 * N] = np.eye(2 * N)
-    rows[2 * N:] = C[N:]
+    rows[2 * N:] = disc.C[N:]
+    with _threads.limited():
+        plan = _plan_for(disc.Phi, rows, None if f is None else disc.Gamma, _BLOCK)
+        x = np.zeros(n)
+        x[:2 * N] = x0
+        state = plan.to_working(x)
     # Chunks hold a multiple of keep_every steps so that kept samples line up.
     chunk = max(keep, (chunk // keep) * keep)
     start = 0
@@ -388,29 +665,31 @@ def _stream(disc: Discrete, U: float, n_steps: int, x0: np.ndarray, f, keep: int
             if not np.isfinite(fc).all():
                 _checks.finite_array(f"forces[:, {start}:{stop}]", fc)
             if disc.hold == "zoh":
-                u = fc[:, :count].T
+                u = np.ascontiguousarray(fc[:, :count].T)
             else:
+                u = np.empty((count, 2 * N))
+                u[:, :N] = fc[:, :count].T
                 nxt = fc[:, 1:count + 1]
+                u[:nxt.shape[1], N:] = nxt.T
                 if nxt.shape[1] < count:  # the very last sample has no successor
-                    nxt = np.hstack([nxt, fc[:, -1:]])
-                u = np.vstack([fc[:, :count], nxt]).T
+                    u[nxt.shape[1]:, N:] = fc[:, -1]
+        first = -start % keep  # first kept sample of this chunk
+        idx = np.arange(start + first, stop, keep)
+        pos = (start + first) // keep
+        direct = record is not None and keep == 1
         # Outputs at samples start .. stop-1 and the state at stop (carried over).
-        Y, state = propagate_outputs(disc.Phi, state, count, rows, disc.Gamma, u)
-        idx = np.arange(start, stop)
-        if keep > 1:
-            sel = idx % keep == 0
-            Y, idx = Y[sel], idx[sel]
+        with _threads.limited():
+            Y, state = plan.run(state, count, u, record[start:stop] if direct else None)
+            if keep > 1:
+                Y = Y[first::keep]
             if f is not None:
-                fk = fc[:, :count][:, sel]
-        elif f is not None:
-            fk = fc[:, :count]
-        if f is not None:
-            Y[:, 2 * N:] += fk.T @ D[N:].T
-        Y = Y.T
-        yield Response(
-            t=idx * dt, q=Y[:N], qdot=Y[N:2 * N], forces=Y[2 * N:], U=U, method="recursive",
-            dt=dt * keep, coordinates=disc.coordinates, force_names=disc.force_names,
-        )
+                fk = fc[:, first:count:keep].T if keep > 1 else \
+                    (u[:, :N] if disc.hold == "foh" else u)
+                Y[:, 2 * N:] += fk @ DT
+        if record is not None and not direct:
+            record[pos:pos + idx.size] = Y
+            Y = record[pos:pos + idx.size]
+        yield idx, Y
         start = stop
 
 
@@ -537,5 +816,10 @@ def simulate(
             f"{', '.join(extra)} apply to method='history' only; got {extra} with "
             f"method='recursive'"
         )
-    return concatenate(stream(structure, model, U, rho, t_end, dt, x0, forces,
-                              hold=hold, keep_every=keep_every))
+    st = _check_section(structure)
+    t_end, dt, n_steps = time_grid(t_end, dt)
+    x = initial_state(x0, st)
+    f = check_forces(forces, n_steps + 1, st)
+    keep = _check_keep_every(keep_every)
+    disc = discretise(st, model, U, rho, dt, hold)
+    return _record(disc, float(U), n_steps, x, f, keep)
