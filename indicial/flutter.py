@@ -171,15 +171,16 @@ def _n_grid(n_grid) -> int:
 
 
 #: A mode counts as growing when its damping ratio is below minus this: round-off on
-#: an undamped structure in still air gives |zeta| ~ 1e-15, not a real instability.
-_NOISE = 1e-9
+#: an undamped structure in still air gives |zeta| ~ 1e-15, and on a double (defective)
+#: root about sqrt(eps) ~ 1e-8, not a real instability.
+_NOISE = 1e-7
 
 
-def _growth(lam) -> float:
-    """``max(-zeta) - _NOISE`` over the eigenvalues (positive: something grows)."""
+def _growth(lam, noise: float = _NOISE) -> float:
+    """``max(-zeta) - noise`` over the eigenvalues (positive: something grows)."""
     mag = np.abs(lam)
     ratio = np.where(mag > 0, lam.real / np.where(mag > 0, mag, 1.0), 0.0)
-    return float(ratio.max()) - _NOISE
+    return float(ratio.max()) - noise
 
 
 def flutter_onset(
@@ -241,8 +242,6 @@ def flutter_onset(
     >>> r.kind, round(r.U, 2), round(r.f, 2), r.branch
     ('flutter', 15.25, 7.34, 'torsion')
     """
-    from scipy.optimize import brentq
-
     if isinstance(model, (FlutterDerivatives, ExactDerivatives)):
         raise ValueError(
             "flutter_onset needs a load model (IndicialModel, LoadModel), got flutter "
@@ -251,6 +250,7 @@ def flutter_onset(
         )
     st = as_structure(structure)
     asm = assemble(st, model, rho)
+    asm_rho = float(rho)
     U_max = _check_U_max(st, U_max)
     n_grid = _n_grid(n_grid)
     rtol = _checks.in_range("rtol", rtol, 1e-12, 0.1)
@@ -295,26 +295,24 @@ def flutter_onset(
     lo = U[i - 1] if i > 0 else 0.0
     if i == 0:
         # refine the bracket downwards: the onset may lie far below the first grid point
-        lo = 0.0
-        u = U[0]
-        while u > 1e-12 * U[0]:
-            u_next = u / 8
-            if g(u_next) <= 0:
-                lo = u_next
-                break
-            u = u_next
-        else:
+        if _growth(eigvals(asm.A0)) > 0:
             return nothing("the structure is unstable already in still air (negative damping?)")
-        hi = u
+        u = U[0]
+        while g(u / 8) > 0:
+            u /= 8
+            if u < 1e-12 * U[0]:
+                return nothing(
+                    f"unstable already at U = {u:.3g} m/s, the lowest wind speed tried, but "
+                    f"stable in still air: the onset is below it (rho = {asm_rho:g} kg/m^3 "
+                    f"plausible?)")
+        lo, hi = u / 8, u
     else:
         hi = U[i]
-    Uc = brentq(g, lo, hi, xtol=1e-300, rtol=max(rtol * 1e-2, 4 * np.finfo(float).eps))
-    # consistency of the root with the sweep: stable just below, unstable just above
-    if not (g(Uc * (1 - rtol)) <= 0 < g(Uc * (1 + rtol))):
-        raise RuntimeError(  # pragma: no cover - a guard, not a branch
-            f"flutter_onset: the refined onset {Uc:.6g} m/s does not separate stable from "
-            f"unstable; please report this case"
-        )
+
+    def g0(u):  # the damping ratio itself: its zero is the onset, where it is clean
+        return _growth(eigvals(asm.A(u)), 0.0)
+
+    Uc = _root(g0 if g0(lo) < 0 else g, lo, hi, rtol)
     above = asm.A(Uc * (1 + rtol))
     lam_a = eigvals(above)
     mag = np.abs(lam_a)
@@ -334,7 +332,15 @@ def flutter_onset(
     kind = "flutter" if is_flutter else "divergence"
     branch = None
     if is_flutter:
-        branch = _branch_of(st, lam_c, q, sweep, tracks if track else None, i)
+        if track and i == 0:
+            # the onset lies below the first grid point: follow the branches up to it
+            U2 = np.linspace(Uc / 50, Uc * (1 + 10 * rtol), 50)
+            lam2, vec2 = np.linalg.eig(A0 + U2[:, None, None] * A1
+                                       + (U2 * U2)[:, None, None] * A2)
+            sweep2, tracks2 = _track_state_space(st, U2, lam2, vec2)
+            branch = _branch_of(st, lam_c, q, sweep2, tracks2, U2.size - 1)
+        else:
+            branch = _branch_of(st, lam_c, q, sweep, tracks if track else None, i)
     where = f"the {branch} branch" if branch else (
         "a root no branch follows" if is_flutter else
         "the " + st.branches[int(np.argmax(participation))] + " mode")
@@ -344,6 +350,30 @@ def flutter_onset(
         f"{kind} of {where} at U = {Uc:.4g} m/s, f = {f:.4g} Hz",
         participation, _normalised(q),
     )
+
+
+def _root(g, lo, hi, rtol):
+    """The lowest root of the growth ``g`` in ``[lo, hi]`` (``g(lo) <= 0 < g(hi)``).
+
+    Brent's method to ``rtol / 100`` relative to the root itself, then a check that the
+    root separates stable from unstable (``g <= 0`` just below, ``> 0`` just above);
+    where round-off makes ``g`` ragged near the root (a double root of an undamped
+    structure), the first persistent sign change on a fine scan of the bracket is
+    refined instead.
+    """
+    from scipy.optimize import brentq
+
+    tol = max(rtol * 1e-2, 4 * np.finfo(float).eps)
+    Uc = brentq(g, lo, hi, xtol=1e-300, rtol=tol)
+    if g(Uc * (1 - rtol)) <= 0 < g(Uc * (1 + rtol)):
+        return Uc
+    grid = np.geomspace(max(lo, hi * 1e-6), hi, 200) if lo <= 0 else np.linspace(lo, hi, 200)
+    signs = np.array([g(u) > 0 for u in grid])
+    stays = np.flatnonzero(np.logical_and.accumulate(signs[::-1])[::-1])
+    k = int(stays[0]) if stays.size else grid.size - 1
+    if k == 0:
+        return float(grid[0])
+    return brentq(g, grid[k - 1], grid[k], xtol=1e-300, rtol=tol)
 
 
 def _branch_of(st, lam_c, q, sweep, tracks, i):
@@ -726,9 +756,12 @@ def eigen_flutter(
         return nothing("the derivatives do not cover the reduced velocities of every branch "
                        "at any wind speed of the search")
     re = tracks[:, :valid_to].real
+    # growing: a damping ratio below -_NOISE, as for flutter_onset (round-off on an
+    # undamped double root is not flutter)
+    grows = re > _NOISE * np.abs(tracks[:, :valid_to])
     crossing = None  # (branch, last computed stable point, first unstable point)
     for b in range(N):
-        pos = np.flatnonzero(re[b] > 0)
+        pos = np.flatnonzero(grows[b])
         if not pos.size:
             continue
         i = int(pos[0])
@@ -741,21 +774,26 @@ def eigen_flutter(
     result = None
     if crossing is not None:
         b, lower, i = crossing
+        if lower is None and free and not user_min and U_lo > 1e-6 * U_hi:
+            # the physics starts lower than the default search: bracket from below
+            return eigen_flutter(st, derivatives, rho, U_min=U_lo / 100, U_max=U_lo * 1.01,
+                                 n_grid=n_grid, rtol=rtol, extrapolate=extrapolate)
         if lower is None:
             return nothing(f"the {names[b]} branch is already unstable at the lowest wind "
                            f"speed searched, U = {searched[0]:.4g} m/s; lower U_min to "
                            f"bracket the onset")
         guess, q_guess = tracks[b, lower], shapes[:, b, lower]
 
-        def growth(u):
+        def growth(u, noise=0.0):
             got = pk.solve(u, guess, q_guess)
             if got is None:
                 raise _OutOfRange
-            return got[0].real
+            return got[0].real - noise * abs(got[0])
 
         try:
-            Uc = brentq(growth, U[lower], U[i], xtol=1e-300,
-                        rtol=max(rtol * 1e-2, 4 * np.finfo(float).eps))
+            clean = growth(U[lower]) < 0  # the zero of Re p itself, where it is clean
+            Uc = brentq(growth if clean else (lambda u: growth(u, _NOISE)), U[lower], U[i],
+                        xtol=1e-300, rtol=max(rtol * 1e-2, 4 * np.finfo(float).eps))
         except _OutOfRange:
             result = nothing("the p-k iteration left the derivatives' range while refining "
                              "the onset")

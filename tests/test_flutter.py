@@ -6,6 +6,7 @@ import pytest
 from indicial import (
     IndicialFunction,
     IndicialModel,
+    Section,
     eigen_flutter,
     flat_plate_derivatives,
     flutter_onset,
@@ -202,3 +203,55 @@ def test_pk_U_max_below_the_data_says_where_the_limit_comes_from():
     fd = flat_plate_derivatives(np.linspace(2.0, 20.0, 30))
     with pytest.raises(ValueError, match=r"lowest wind speed the derivatives reach, 6.22\d* m/s"):
         eigen_flutter(presets.STREAMLINED_SECTION, fd, RHO, U_max=3.0)
+
+
+# ----------------------------------------- issue 13 items 2-4: onsets that were wrong
+
+
+@pytest.mark.parametrize("b", [1e5, 1e7, 1e9, 1e11])
+def test_very_fast_lag_states_do_not_hide_growth(b):
+    """Decay rates of 1e5-1e11 (quasi-steady terms written as lags): the onset is the
+    p-k onset of the same model (15.588 m/s), not 39.5 m/s or 'not found' as when growth
+    was judged against the largest |eigenvalue|."""
+    model = IndicialModel(6.48, 1.04, [(0.9711, b)], [(1.0218, 0.6636)], [(0.2022, b)],
+                          [(0.9541, 2.0731)])
+    s = presets.STREAMLINED_SECTION
+    pk = eigen_flutter(s, model, RHO)
+    r = flutter_onset(s, model, RHO)
+    assert r.found and r.branch == "torsion"
+    assert r.U == pytest.approx(pk.U, rel=1e-6)
+
+
+@pytest.mark.parametrize("U_max", [1e8, 1e12, 2e12])
+def test_onset_tolerance_is_relative_to_the_onset(U_max):
+    s, m = presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL
+    ref = flutter_onset(s, m, RHO)
+    r = flutter_onset(s, m, RHO, U_max=U_max)
+    assert r.U == pytest.approx(ref.U, rel=1e-6) and r.branch == "torsion"
+
+
+def test_absurd_density_says_where_the_onset_is():
+    import warnings
+
+    s, m = presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = flutter_onset(s, m, 1e30)
+    assert not r.found and "stable in still air" in r.message and "below" in r.message
+
+
+def test_double_root_both_methods_agree_and_labels_are_stable():
+    """Equal heave and torsion frequencies, no damping (issue 13 item 4): state space and
+    p-k (which now starts near still air) find the same low onset; the branch label does
+    not flip when f_heave moves by 1e-9 Hz."""
+    import dataclasses
+
+    m = presets.STREAMLINED_MODEL
+    s = Section(3.81, 0.037, 8.30, 8.30, 0.0, 0.0, 0.375)
+    ss = flutter_onset(s, m, RHO)
+    pk = eigen_flutter(s, m, RHO)
+    assert ss.found and pk.found
+    assert pk.U == pytest.approx(ss.U, rel=1e-4)
+    labels = {flutter_onset(dataclasses.replace(s, f_heave=8.30 + d), m, RHO).branch
+              for d in (-1e-9, 0.0, 1e-9)}
+    assert len(labels) == 1
