@@ -100,6 +100,7 @@ __all__ = [
     "flutterbridge_load_model",
     "flat_plate_benchmark",
     "polimi_to_library",
+    "parse_bridge_case",
     "read_bridge_case",
     "read_mode_shapes",
     "read_polimi_derivatives",
@@ -419,8 +420,9 @@ def read_mode_shapes(path, convention: str, *, modes=None):
     BridgeCaseError
         (a :class:`ValueError`), one line naming the file: unknown convention label
         (listing the valid ones), missing columns, a mode whose nodes or positions differ
-        from the others', a NaN, a torsion column that looks like degrees (``|rx| > pi/2``
-        in a mode), a mode with two frequencies.
+        from the others', a NaN, a torsion column that looks like degrees (a mode whose
+        largest ``|rx|`` exceeds ``pi/2`` and its largest translation in m), a mode with
+        two frequencies.
     """
     where = str(path)
     signs = _convention_signs(convention)
@@ -477,9 +479,10 @@ def read_mode_shapes(path, convention: str, *, modes=None):
         if f[0] <= 0:
             _fail(where, f"mode {m} has f_Hz = {f[0]:g}, must be > 0")
         rx = rows[:, 9]  # columns in _CSV_COLUMNS order
-        if np.abs(rx).max() > math.pi / 2:
-            _fail(where, f"mode {m} has |rx| up to {np.abs(rx).max():.4g} (> pi/2): rotations "
-                         f"must be in radians, not degrees")
+        rot, trans = np.abs(rx).max(), np.abs(rows[:, 6:9]).max()
+        if rot > math.pi / 2 and rot > trans:
+            _fail(where, f"mode {m} has |rx| up to {rot:.4g} (> pi/2, and more than its largest "
+                         f"translation {trans:.4g} m): rotations must be in radians, not degrees")
         shapes.append(np.vstack([signs[0] * rows[:, 7], signs[1] * rows[:, 8],
                                  signs[2] * rows[:, 9]]))
         freqs.append(f[0])
@@ -745,8 +748,8 @@ def _resolve(name_or_path) -> Path:
 
 
 def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,
-                     mode_convention: str | None = None,
-                     theta: str | None = None) -> BridgeCase:
+                     mode_convention: str | None = None, theta: str | None = None,
+                     damping: float | None = None, modes=None) -> BridgeCase:
     """Read a bridge case file (TOML with a top-level ``[bridge]`` table).
 
     Parameters
@@ -766,6 +769,11 @@ def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,
     theta : {"nose-down", "nose-up"}, optional
         Polimi cases only: the source's theta sign (:func:`read_polimi_derivatives`)
         instead of the file's ``aerodynamics.theta``.
+    damping : float, optional
+        One structural damping ratio for every mode or DoF instead of the file's.
+    modes : sequence of int, optional
+        Modal cases only: the dry modes to keep (numbers as in the mode-shape file,
+        from 1), e.g. ``(3, 9)``.
 
     Returns
     -------
@@ -776,15 +784,47 @@ def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,
     BridgeCaseError
         (a :class:`ValueError`), one line naming the file and the key.
     """
+    path = _resolve(name_or_path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        _fail(str(path), f"cannot be read: {err}")
+    return parse_bridge_case(text, path, pitch_inertia=pitch_inertia,
+                             mode_convention=mode_convention, theta=theta, damping=damping,
+                             modes=modes)
+
+
+_KEYS = {
+    "bridge": ("name", "kind", "description", "source", "licence", "rho", "damping", "B",
+               "notes", "published", "structure", "modes", "aerodynamics"),
+    "bridge.structure": ("m", "I", "a", "f_lateral", "f_heave", "f_torsion", "k_lateral",
+                         "k_heave", "k_torsion"),
+    "bridge.modes": ("file", "convention", "modal_mass", "modal_stiffness", "names"),
+    "bridge.aerodynamics": ("kind", "pitch_inertia", "file", "deck", "theta", "pad", "D",
+                            "static", "Cd", "dCd", "Cl", "dCl", "Cm", "dCm", "k_theta"),
+}
+
+
+def parse_bridge_case(text: str, path=None, **options) -> BridgeCase:
+    """A bridge case from TOML text; ``path`` names it in errors and anchors relative files.
+
+    ``options`` are those of :func:`read_bridge_case`. This is the entry point for
+    :mod:`indicial.cases` to dispatch to when a file has a top-level ``[bridge]`` table.
+    """
     from .section import Section
     from .structure import ModalStructure, Section3
 
-    path = _resolve(name_or_path)
+    pitch_inertia = options.pop("pitch_inertia", None)
+    mode_convention = options.pop("mode_convention", None)
+    theta = options.pop("theta", None)
+    damping = options.pop("damping", None)
+    modes = options.pop("modes", None)
+    if options:
+        raise TypeError(f"unexpected options {sorted(options)}")
+    path = Path(path) if path is not None else Path("<bridge case>")
     where = str(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as err:
-        _fail(where, f"cannot be read: {err}")
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         _fail(where, f"not valid TOML: {err}")
     k = _Keys(where)
@@ -795,12 +835,23 @@ def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,
     if extra:
         _fail(where, f"unknown top-level key '{extra[0]}' (a bridge case holds only [bridge])")
     b = k.table(data, "bridge")
+    for prefix, valid in _KEYS.items():
+        sub = b if prefix == "bridge" else b.get(prefix.split(".")[1])
+        if isinstance(sub, dict):
+            unknown = sorted(set(sub) - set(valid))
+            if unknown:
+                _fail(where, f"unknown key '{prefix}.{unknown[0]}'; valid: {', '.join(valid)}")
     name = k.string(b, "bridge", "name", default=path.stem)
     kind = k.string(b, "bridge", "kind", options=_KINDS)
     rho = k.number(b, "bridge", "rho", positive=True)
     zeta = k.number(b, "bridge", "damping")
     if not 0 <= zeta < 1:
         k.fail("bridge.damping", f"= {zeta!r} must be in [0, 1)")
+    if damping is not None:
+        if isinstance(damping, bool) or not isinstance(damping, (int, float)) or \
+                not 0 <= damping < 1:
+            _fail("damping", f"must be a number in [0, 1), got {damping!r}")
+        zeta = float(damping)
     B = k.number(b, "bridge", "B", positive=True)
     source = k.string(b, "bridge", "source")
     licence = k.string(b, "bridge", "licence")
@@ -812,6 +863,9 @@ def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,
     a = 0.0
 
     if kind in ("section", "section3"):
+        if modes is not None or mode_convention is not None:
+            _fail("modes" if modes is not None else "mode_convention",
+                  f"applies to modal cases only; {name!r} is a {kind}")
         s = k.table(b, "bridge.structure")
         m = k.number(s, "bridge.structure", "m", positive=True)
         I = k.number(s, "bridge.structure", "I", positive=True)  # noqa: E741
@@ -848,8 +902,25 @@ def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,
         x, shapes, f = read_mode_shapes(csv_path, label)
         N = f.size
         mm = k.numbers(md, "bridge.modes", "modal_mass", N, positive=True)
-        if "modal_stiffness" in md:
-            ks = k.numbers(md, "bridge.modes", "modal_stiffness", N, positive=True)
+        ks = k.numbers(md, "bridge.modes", "modal_stiffness", N, positive=True) \
+            if "modal_stiffness" in md else None
+        names = md.get("names")
+        if names is not None and (not isinstance(names, list) or len(names) != N):
+            k.fail("bridge.modes.names", f"must be {N} strings (one per mode)")
+        if modes is not None:
+            try:
+                keep = [int(j) for j in modes]
+            except (TypeError, ValueError):
+                _fail("modes", f"must be mode numbers, got {modes!r}")
+            bad = [j for j in keep if not 1 <= j <= N]
+            if bad or not keep or len(set(keep)) != len(keep):
+                _fail("modes", f"must be distinct mode numbers in 1..{N}, got {list(modes)!r}")
+            idx = np.array(keep) - 1
+            shapes, f, mm = shapes[idx], f[idx], mm[idx]
+            ks = None if ks is None else ks[idx]
+            names = [f"mode {j}" for j in keep] if names is None else [names[j - 1] for j in keep]
+            N = idx.size
+        if ks is not None:
             fk = np.sqrt(ks / mm) / (2 * np.pi)
             bad = np.flatnonzero(~np.isclose(fk, f, rtol=1e-6, atol=0))
             if bad.size:
@@ -857,9 +928,6 @@ def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,
                 k.fail(f"bridge.modes.modal_stiffness[{j}]",
                        f"/ modal_mass gives {fk[j]:.6g} Hz, not mode {j + 1}'s {f[j]:g} Hz "
                        f"in {csv_name}")
-        names = md.get("names")
-        if names is not None and (not isinstance(names, list) or len(names) != N):
-            k.fail("bridge.modes.names", f"must be {N} strings (one per mode)")
         try:
             structure = ModalStructure.from_modes(
                 x, shapes, f, zeta, mm, B, names=names, name=name)

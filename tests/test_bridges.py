@@ -493,6 +493,41 @@ def test_other_bad_input_is_one_line():
         read_polimi_derivatives({"q1": [[1.0, 2.0], [0.0, 1.0]]})
 
 
+def test_damping_and_mode_subset_options():
+    case = read_bridge_case("iabse-2a", damping=0.01, modes=(3, 9))
+    st = case.structure
+    assert st.branches == ("mode 3", "mode 9") and case.damping == 0.01
+    full = read_bridge_case("iabse-2a").structure
+    assert np.array_equal(st.shapes, full.shapes[:, :, [2, 8]])
+    assert np.allclose(np.diag(st.damping) / (2 * np.sqrt(np.diag(st.stiffness) * np.diag(st.mass))), 0.01)
+    sec = read_bridge_case("iabse-1.1c", damping=0.0).structure
+    assert sec.zeta_lateral == sec.zeta_heave == sec.zeta_torsion == 0.0
+    with pytest.raises(BridgeCaseError, match=r"modes: must be distinct mode numbers in 1..12"):
+        read_bridge_case("iabse-2a", modes=(0, 9))
+    with pytest.raises(BridgeCaseError, match="modes: applies to modal cases only"):
+        read_bridge_case("iabse-1.1a", modes=(1,))
+    with pytest.raises(BridgeCaseError, match=r"damping: must be a number in \[0, 1\)"):
+        read_bridge_case("iabse-1.1a", damping=1.5)
+
+
+def test_unknown_key_is_named(tmp_path):
+    folder = _copy_case(tmp_path)
+    toml = folder / "iabse-2a.toml"
+    toml.write_text(toml.read_text(encoding="utf-8").replace("modal_mass =", "modal_mas ="),
+                    encoding="utf-8")
+    with pytest.raises(BridgeCaseError) as err:
+        read_bridge_case(toml)
+    assert "unknown key 'bridge.modes.modal_mas'; valid: file, convention" in _one_line(err)
+
+
+def test_parse_from_text_resolves_files_next_to_the_path():
+    from indicial.bridges import parse_bridge_case
+
+    path = shipped_bridge_cases()["iabse-2a"]
+    case = parse_bridge_case(path.read_text(encoding="utf-8"), path, theta="nose-up")
+    assert case.structure.n_coordinates == 12 and "nose-up" in case.aerodynamics.source
+
+
 # --------------------------------------------------------------------------- raw data
 
 
