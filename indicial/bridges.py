@@ -66,9 +66,9 @@ from the data: on step 1.1c it gives 72.21 m/s against the published 72.3, where
 interpolation of the converted values at the table points gives 70.87 (the SB table is
 5 apart in ``V*`` and flutter sits between 10 and 15). The converted values are
 piecewise quadratic, so the returned table samples them at every table point and at
-most ``step`` (1 %) apart in between (linear between samples). Outside the table the library's table
-would extrapolate linearly: ``pad=(lo, hi)`` extends the samples (geometric grid) to
-``lo`` and ``hi`` with the end Polimi values held, as the source.
+most ``step`` (1 %) apart in between (linear between samples). Outside the table the
+library's table would extrapolate linearly: ``pad=(lo, hi)`` extends the samples
+(geometric grid) to ``lo`` and ``hi`` with the end Polimi values held, as the source.
 """
 
 from __future__ import annotations
