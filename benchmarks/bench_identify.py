@@ -1,27 +1,65 @@
-"""Speed of identification: a fit with two groups per function on 16 points.
+"""Identification benchmarks: speed on the paper's models, onsets on real wind-tunnel data.
 
-Fits the paper's indicial model with two exponential groups for every function
-(18 parameters) to the derivatives of each of the paper's three models (presets) at 16
-reduced velocities in [1, 20], exact and with 3 % seeded noise (3 % of each
-derivative's RMS, ``default_rng(0)``), with ``fit_indicial``'s defaults (4 starts).
-Prints the median time of each case, the cost, the evaluations and whether the fit
-converged. Target: under 2 s median.
+Part 1 (always): fits the paper's indicial model with two exponential groups for every
+function (18 parameters) to the derivatives of each of the paper's three models
+(presets) at 16 reduced velocities in [1, 20], exact and with 3 % seeded noise (3 % of
+each derivative's RMS, ``default_rng(0)``), with ``fit_indicial``'s defaults (4
+starts). Prints the median time of each case, the cost, the evaluations and whether
+the fit converged. Target: under 2 s median (issue 4).
 
-Usage: ``python benchmarks/bench_identify.py [--repeat N] [--json FILE]``
+Part 2 (issue 11; skipped with a message when ``../shared/data/langenuen-ntnu`` is
+absent): every test series of the Langenuen wind-tunnel data (NTNU; 16 girder heights
+x 2 blocks of 8 reduced velocities = 32 series), converted from the NTNU convention
+and fitted with 1, 2 and 3 groups per function by two methods:
+
+* ``derivatives``: ``fit_indicial(data, groups)``, the derivatives alone;
+* ``flutter``: ``fit_indicial(data, groups, section=..., rho=1.25, U_range=(80, 400))``,
+  flutter-weighted and checked against p-k on the data.
+
+for two structures: the heavy section of issue 11 (m = 90960 kg/m, I = 9.88e6 kg m^2/m,
+f = 0.1 / 0.278 Hz, zeta = 0.003, B = 31 m; flutter at U/(fB) = 11-24) and the light
+section of ``tests/test_identify.py`` (m = 15000 kg/m, I = 1.2e6 kg m^2/m, f = 0.14 /
+0.35 Hz, zeta = 0.005; flutter at U/(fB) = 6-9, near the bottom of the data). The
+reference onset is ``eigen_flutter(section, data, 1.25, U_min, U_max)`` with
+(80, 400) m/s for the heavy section (as in the issue) and eigen_flutter's default range
+(where both branches' reduced velocities are inside the data) for the light one. For each structure, group count and method it prints the distribution of
+``|U_model / U_p-k - 1|`` over the series with a reference onset (median, worst,
+within 2 % and 5 %), how many fits have onset flags (``FitResult.onset_flags``; for
+``derivatives`` the same check run afterwards), how many onsets of the wrong kind,
+branch or frequency went unflagged (must be 0), how many fits converged, and the median
+and largest time per fit (the checks included for ``flutter``). Targets with 2 groups
+(flutter method, heavy section): every series with a reference onset within 5 %,
+median under 1.5 %, none unflagged of the wrong branch, median time under 0.5 s.
+
+Usage: ``python benchmarks/bench_identify.py [--repeat N] [--json FILE] [--skip-paper]``
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
 
-from indicial import FlutterDerivatives, presets
-from indicial.identify import fit_indicial
+from indicial import FlutterDerivatives, Section, eigen_flutter, flutter_onset, presets
+from indicial.conventions import to_scanlan
+from indicial.identify import _check_onset, fit_indicial
 
 TARGET = 2.0  # s, median (issue 4)
+RHO = 1.25
+NAMES = ("H1", "H2", "H3", "H4", "A1", "A2", "A3", "A4")
+LANGENUEN = Path(__file__).resolve().parents[2] / "shared" / "data" / "langenuen-ntnu"
+STRUCTURES = {
+    # issue 11
+    "heavy": (Section(m=90960.0, I=9.88e6, f_heave=0.1, f_torsion=0.278, zeta_heave=0.003,
+                      zeta_torsion=0.003, B=31.0), (80.0, 400.0)),
+    # tests/test_identify.py::LANGENUEN
+    "light": (Section(m=15000.0, I=1.2e6, f_heave=0.14, f_torsion=0.35, zeta_heave=0.005,
+                      zeta_torsion=0.005, B=31.0), (None, None)),
+}
 
 
 def _data(model, noise: float) -> FlutterDerivatives:
@@ -58,25 +96,125 @@ def run(repeat: int = 5) -> list[dict]:
     return rows
 
 
+def langenuen_series(folder: Path = LANGENUEN) -> list[tuple[str, FlutterDerivatives]]:
+    """All 32 test series, in Scanlan & Tomko's convention against U/(fB).
+
+    Each row holds heave-test (H1, H4, A1, A4) and torsion-test derivatives at slightly
+    different reduced velocities; the row's mean is used (as tests/conftest.py does).
+    """
+    with open(folder / "flutter-derivatives.csv", newline="", encoding="utf-8") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["AD"] in NAMES]
+    keys = sorted({(r["campaign"], int(r["girder_height_mm"])) for r in rows})
+    out = []
+    for campaign, height in keys:
+        mine = [r for r in rows if r["campaign"] == campaign
+                and int(r["girder_height_mm"]) == height]
+        for series, wanted in ((1, range(0, 8)), (2, range(8, 16))):
+            V, values = [], []
+            for i in wanted:
+                by = {r["AD"]: r for r in mine if int(r["row"]) == i}
+                V.append(np.mean([float(by[n]["Vred_U_over_omegaB"]) for n in NAMES]))
+                values.append([float(by[n]["value"]) for n in NAMES])
+            order = np.argsort(V)
+            label = f"{campaign} {height} mm series {series}"
+            out.append((label, to_scanlan(np.asarray(V)[order], np.asarray(values).T[:, order],
+                                          "ntnu", source=f"Langenuen {label}")))
+    return out
+
+
+def _wrong(onset, ref) -> bool:
+    """An onset of another kind, branch or frequency (> 10 %) than p-k on the data."""
+    if not ref.found:
+        return onset.found and onset.U <= ref.U_range[1]
+    if not onset.found or onset.kind != ref.kind:
+        return True
+    return onset.kind == "flutter" and (
+        onset.branch != ref.branch or abs(onset.f / ref.f - 1) > 0.1)
+
+
+def run_langenuen(groups=(1, 2, 3)) -> list[dict]:
+    series = langenuen_series()
+    rows = []
+    for name, (section, (U_min, U_max)) in STRUCTURES.items():
+        refs = [eigen_flutter(section, fd, RHO, U_min=U_min, U_max=U_max) for _, fd in series]
+        fit_indicial(series[0][1], 2, section=section, rho=RHO)  # warm-up
+        for g in groups:
+            for method in ("derivatives", "flutter"):
+                errors, times, flagged, unflagged_wrong, converged = [], [], 0, 0, 0
+                worst_case = ("", 0.0)
+                for (label, fd), ref in zip(series, refs):
+                    t0 = time.perf_counter()
+                    if method == "flutter":
+                        fit = fit_indicial(fd, g, section=section, rho=RHO,
+                                           U_range=None if U_min is None else (U_min, U_max))
+                        onset, flags = fit.onset, fit.onset_flags
+                    else:
+                        fit = fit_indicial(fd, g)
+                    times.append(time.perf_counter() - t0)
+                    if method == "derivatives":
+                        onset, flags = _check_onset(section, RHO, fit.model, ref, U_max)
+                    converged += fit.converged
+                    flagged += bool(flags)
+                    unflagged_wrong += _wrong(onset, ref) and not flags
+                    if ref.found:
+                        e = abs(onset.U / ref.U - 1) if onset.found else np.inf
+                        errors.append(e)
+                        if e > worst_case[1]:
+                            worst_case = (label, e)
+                e = np.array(errors)
+                rows.append({
+                    "structure": name, "groups": g, "method": method,
+                    "series": len(series), "with_reference": int(e.size),
+                    "median": float(np.median(e)), "worst": float(e.max()),
+                    "worst_series": worst_case[0],
+                    "within_2": int((e < 0.02).sum()), "within_5": int((e < 0.05).sum()),
+                    "flagged": flagged, "unflagged_wrong": unflagged_wrong,
+                    "converged": converged, "median_s": statistics.median(times),
+                    "max_s": max(times),
+                })
+    return rows
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--json", help="also write the rows to this JSON file")
+    parser.add_argument("--skip-paper", action="store_true", help="only part 2")
     args = parser.parse_args(argv)
-    rows = run(args.repeat)
-    print(f"{'case':<12} {'noise':>5} {'median s':>9} {'max s':>7} {'cost':>9} "
-          f"{'max resid':>9} {'evals':>6} conv")
-    for r in rows:
-        print(f"{r['case']:<12} {r['noise']:5.2f} {r['median_s']:9.3f} {r['max_s']:7.3f} "
-              f"{r['cost']:9.3g} {r['max_residual']:9.3g} {r['n_evaluations']:6d} {r['converged']}")
-    overall = statistics.median(r["median_s"] for r in rows)
-    worst = max(r["median_s"] for r in rows)
-    print(f"median over cases {overall:.3f} s, worst case median {worst:.3f} s, "
-          f"target {TARGET:g} s: {'met' if worst < TARGET else 'NOT met'}")
+    result = {}
+    if not args.skip_paper:
+        rows = run(args.repeat)
+        print(f"{'case':<12} {'noise':>5} {'median s':>9} {'max s':>7} {'cost':>9} "
+              f"{'max resid':>9} {'evals':>6} conv")
+        for r in rows:
+            print(f"{r['case']:<12} {r['noise']:5.2f} {r['median_s']:9.3f} {r['max_s']:7.3f} "
+                  f"{r['cost']:9.3g} {r['max_residual']:9.3g} {r['n_evaluations']:6d} "
+                  f"{r['converged']}")
+        overall = statistics.median(r["median_s"] for r in rows)
+        worst = max(r["median_s"] for r in rows)
+        print(f"median over cases {overall:.3f} s, worst case median {worst:.3f} s, "
+              f"target {TARGET:g} s: {'met' if worst < TARGET else 'NOT met'}")
+        result["paper"] = rows
+    if not LANGENUEN.is_dir():
+        print(f"Langenuen data not found at {LANGENUEN}: part 2 skipped")
+    else:
+        rows = run_langenuen()
+        print(f"\nLangenuen, {rows[0]['series']} series: onset error |U_fit / U_p-k - 1| over "
+              f"the series with a p-k onset")
+        print(f"{'structure':<9} {'groups':>6} {'method':<11} {'n':>3} {'median':>7} "
+              f"{'worst':>7} {'<2%':>4} {'<5%':>4} {'flagged':>7} {'wrong,unfl':>10} "
+              f"{'conv':>5} {'med s':>6} {'max s':>6}  worst series")
+        for r in rows:
+            print(f"{r['structure']:<9} {r['groups']:6d} {r['method']:<11} "
+                  f"{r['with_reference']:3d} {100 * r['median']:6.2f}% {100 * r['worst']:6.1f}% "
+                  f"{r['within_2']:4d} {r['within_5']:4d} {r['flagged']:7d} "
+                  f"{r['unflagged_wrong']:10d} {r['converged']:5d} {r['median_s']:6.3f} "
+                  f"{r['max_s']:6.3f}  {r['worst_series']}")
+        result["langenuen"] = rows
     if args.json:
         from indicial._files import write_json
 
-        write_json(args.json, rows)
+        write_json(args.json, result)
     return 0
 
 

@@ -120,6 +120,28 @@ class FitResult:
         Combinations of decay rates whose linear problem was solved to choose the
         starts (:func:`fit_indicial`'s screening grid; 0 for the generic fitter). Not
         counted in ``n_evaluations``.
+    onset : FlutterResult or None
+        With a section and air density (:func:`fit_indicial`'s ``section``, ``rho``):
+        :func:`indicial.flutter_onset` of the fitted model, its own state-space onset.
+    reference : FlutterResult or None
+        :func:`indicial.eigen_flutter` (p-k) on the data for the same section: the
+        onset the model should reproduce.
+    onset_flags : tuple of str
+        Why ``onset`` is not to be trusted as the structure's onset, one sentence
+        each (see :func:`fit_indicial`, "The check"); empty when the model's
+        instability is the one the data show. Not an error: the fit is returned.
+    onset_std : float or None
+        One standard deviation of the model's onset from the fit [m/s], linearised:
+        ``sqrt(g^T C g)`` with ``C`` the covariance of the parameters (the sandwich
+        form for weighted residuals, over the directions the data determine) and ``g`` the
+        gradient of the p-k onset with respect to them, ``dU/dX`` of the data
+        (:func:`onset_sensitivity`) times the derivative of the model's ``X`` at the
+        model's flutter reduced velocity. ``None`` without a reference onset. It
+        is the scatter of the data seen through the fit, not the error of the
+        model's form (one group where two are needed biases the onset far beyond
+        it).
+    sensitivity : OnsetSensitivity or None
+        :func:`onset_sensitivity` of the data (the basis of the flutter weighting).
     """
 
     model: object
@@ -139,6 +161,11 @@ class FitResult:
     undetermined: tuple = ()
     rank: int = 0
     n_screened: int = 0
+    onset: object = None
+    reference: object = None
+    onset_flags: tuple = ()
+    onset_std: float | None = None
+    sensitivity: object = None
 
     @property
     def max_residual(self) -> float:
@@ -166,6 +193,21 @@ class FitResult:
             elif np.isfinite(se) and se > abs(value):
                 out[name] = uncertain
         return out
+
+    @property
+    def onset_error(self) -> float | None:
+        """``onset.U / reference.U - 1`` when both found an onset, else ``None`` [-]."""
+        if self.onset is None or self.reference is None:
+            return None
+        if not (self.onset.found and self.reference.found):
+            return None
+        return float(self.onset.U / self.reference.U - 1.0)
+
+    @property
+    def physical(self) -> bool:
+        """No ``onset_flags``: the model's instability is the one the data show (or
+        no structure was given, and nothing was checked)."""
+        return not self.onset_flags
 
     @property
     def identified(self) -> bool:
@@ -440,13 +482,14 @@ def _standard_errors(res, m: int, p: int):
     free = np.flatnonzero(~at_bound)
     se = np.full(p, np.nan)
     undetermined = np.zeros(p, dtype=bool)
+    nothing = (se, at_bound, undetermined, 0)
     if free.size == 0:
-        return se, at_bound, undetermined, 0
+        return nothing
     try:
         _, S, Vt = np.linalg.svd(J[:, free], full_matrices=True)
     except np.linalg.LinAlgError:  # not finite: nothing is known
         undetermined[free] = True
-        return se, at_bound, undetermined, 0
+        return nothing
     S = np.concatenate([S, np.zeros(free.size - S.size)])  # J may have fewer rows
     kept = S > 1e-8 * S[0] if S[0] > 0 else np.zeros(free.size, dtype=bool)
     rank = int(kept.sum())
@@ -739,8 +782,14 @@ _TOL_SEPARABLE = 1e-8  # ftol, xtol, gtol of the search over log b
 
 
 def _fit_separable(data_fd, layout, factor, log_lo, log_hi, *, n_starts, seed, max_nfev,
-                   tol, grid_range) -> FitResult:
-    """Variable-projection fit of the paper's model (see :class:`_Separable`)."""
+                   tol, grid_range, accept=None):
+    """Variable-projection fit of the paper's model (see :class:`_Separable`).
+
+    Returns the :class:`FitResult` (parameters as the layout's ``x``) and the verdict
+    ``accept(model)`` gave it (``None`` without ``accept``). With
+    ``accept(model) -> (info, flags)``, the lowest-cost local minimum over the starts
+    whose ``flags`` are empty is taken, else the lowest-cost one.
+    """
     from scipy.optimize import least_squares
 
     U_red = data_fd.U_red
@@ -798,7 +847,7 @@ def _fit_separable(data_fd, layout, factor, log_lo, log_hi, *, n_starts, seed, m
 
     p_theta = sum(sizes)
     lo, hi = np.full(p_theta, log_lo), np.full(p_theta, log_hi)
-    best = None
+    results = []
     n_run = max(len(screened[0]), len(screened[1]))
     for s in range(n_run):
         theta0 = np.concatenate([screened[0][min(s, len(screened[0]) - 1)],
@@ -811,24 +860,38 @@ def _fit_separable(data_fd, layout, factor, log_lo, log_hi, *, n_starts, seed, m
             res = least_squares(residuals, theta0, jac=jacobian, bounds=(lo, hi),
                                 method="trf", x_scale="jac", ftol=tol, xtol=tol, gtol=tol,
                                 max_nfev=max_nfev)
-        if best is None or res.cost < best.cost:
-            best = res
-    theta = best.x
-    # the full parameter vector of the layout
-    x = np.zeros(layout.p)
-    for p, th in zip(problems, split(theta)):
-        c, _, _, _ = p.solve(th)
-        nf = p.fixed.shape[1]
-        S = c[0] if p.fitted_slope else layout.held[p.force]
-        if p.fitted_slope:
-            x[layout.slot[p.force]] = S
-        j = 0
-        for f in p.fs:
-            i0, i1, i2 = layout.index[f]
-            g = i1 - i0
-            x[i0:i1] = c[nf + j:nf + j + g] / S if abs(S) > 1e-300 else 0.0
-            x[i1:i2] = th[j:j + g]
-            j += g
+        results.append(res)
+    results.sort(key=lambda res: res.cost)
+
+    def parameters(theta):
+        """The layout's parameter vector for the decay rates ``exp(theta)``."""
+        x = np.zeros(layout.p)
+        for p, th in zip(problems, split(theta)):
+            c, _, _, _ = p.solve(th)
+            nf = p.fixed.shape[1]
+            S = c[0] if p.fitted_slope else layout.held[p.force]
+            if p.fitted_slope:
+                x[layout.slot[p.force]] = S
+            j = 0
+            for f in p.fs:
+                i0, i1, i2 = layout.index[f]
+                g = i1 - i0
+                x[i0:i1] = c[nf + j:nf + j + g] / S if abs(S) > 1e-300 else 0.0
+                x[i1:i2] = th[j:j + g]
+                j += g
+        return x
+
+    # the lowest cost, or with ``accept`` the lowest-cost local minimum it accepts
+    best, x, verdict = results[0], parameters(results[0].x), None
+    if accept is not None:
+        for res in results:
+            xr = parameters(res.x)
+            v = accept(layout.build(xr))
+            if verdict is None:
+                verdict = v
+            if not v[1]:
+                best, x, verdict = res, xr, v
+                break
     model = layout.build(x)
     fitted = model.derivatives(U_red)
     err = fitted.as_array() - data
@@ -838,8 +901,7 @@ def _fit_separable(data_fd, layout, factor, log_lo, log_hi, *, n_starts, seed, m
     active = np.zeros(layout.p, dtype=int)
     theta_active = np.asarray(getattr(best, "active_mask", np.zeros(p_theta)), dtype=int)
     k = 0
-    order = [f for p in problems for f in p.fs]
-    for f in order:
+    for f in (f for p in problems for f in p.fs):
         i0, i1, i2 = layout.index[f]
         g = i1 - i0
         active[i1:i2] = theta_active[k:k + g]
@@ -847,7 +909,7 @@ def _fit_separable(data_fd, layout, factor, log_lo, log_hi, *, n_starts, seed, m
     m = int(np.count_nonzero(factor))
     pseudo = _Fixed(x, None, cost=best.cost, jac=J_full, active_mask=active)
     se, at_bound, undetermined, rank = _standard_errors(pseudo, m, layout.p)
-    return FitResult(
+    fit = FitResult(
         model=model,
         parameters={k: float(v) for k, v in zip(layout.names, x)},
         standard_errors={k: float(v) for k, v in zip(layout.names, se)},
@@ -866,6 +928,7 @@ def _fit_separable(data_fd, layout, factor, log_lo, log_hi, *, n_starts, seed, m
         rank=rank,
         n_screened=tried,
     )
+    return fit, verdict
 
 
 @dataclass
@@ -921,6 +984,10 @@ def fit_indicial(
     n_starts: int = 4,
     b_bounds: tuple[float, float] | None = None,
     max_nfev: int | None = None,
+    section=None,
+    rho: float | None = None,
+    U_range: tuple[float, float] | None = None,
+    flutter_weighting: bool = True,
 ) -> FitResult:
     """Identify the paper's indicial model from flutter derivatives (Sec. 4.1.2).
 
@@ -971,6 +1038,21 @@ def fit_indicial(
         come on top, at most one per residual). The screening's linear solves are
         not counted (``FitResult.n_screened``). Default: scipy's, ``100 x`` the
         number of decay rates.
+    section : Section, optional
+        The structure whose flutter onset the fit is to serve; give it with ``rho``
+        or not at all. Without it the derivatives are fitted alone, as before.
+    rho : float, optional
+        Air density [kg/m^3], with ``section``.
+    U_range : (float, float), optional
+        ``(U_min, U_max)`` [m/s] of the p-k analysis on the data
+        (:func:`indicial.eigen_flutter`; default its own range, where both branches'
+        reduced velocities lie inside the data); ``U_max`` also ends the search of
+        the model's onset (default :func:`indicial.flutter_onset`'s).
+    flutter_weighting : bool, optional
+        With ``section`` and ``rho``: multiply ``weights`` by
+        :func:`flutter_weights` (default true), so that the fit spends itself on the
+        derivatives, and the reduced velocities, that decide the onset. False keeps
+        the given weights and still runs the check.
 
     Returns
     -------
@@ -987,8 +1069,27 @@ def fit_indicial(
     ValueError
         On fewer values than parameters, an invalid number of groups, a held slope
         of 0 with groups to fit, ``n_starts``
-        or ``max_nfev`` not an integer >= 1, a non-finite slope or weight, or invalid
-        bounds.
+        or ``max_nfev`` not an integer >= 1, a non-finite slope or weight, invalid
+        bounds, ``section`` without ``rho`` (or the reverse), or an invalid
+        ``U_range``.
+
+    Notes
+    -----
+    The check (with ``section`` and ``rho``). p-k on the data
+    (``FitResult.reference``) is the onset the model must reproduce; the model's own
+    state-space onset (``FitResult.onset``, :func:`indicial.flutter_onset`, which
+    also sees what the model does outside the data) must be of the same kind
+    (flutter or divergence), on the same branch and within 10 % of its frequency;
+    when p-k on the data finds no onset, a model instability below the largest wind
+    speed searched is one the data do not show, unless p-k finds that branch
+    unstable somewhere in its sweep (e.g. already at the lowest wind speed). Each disagreement is a
+    sentence in ``FitResult.onset_flags`` (and the message), and the onset is then
+    not the structure's (``FitResult.physical`` is false). Of the local minima of
+    the ``n_starts`` searches the one of lowest cost that passes the check is
+    returned (the lowest-cost one if none does). Measured on the 32 Langenuen series
+    (``benchmarks/bench_identify.py``, heavy section of issue 11), two groups: onset
+    within 4.3 % of p-k on the data in all 28 series with a p-k onset, median 0.78 %;
+    the derivatives alone: 18 of 28 within 5 %, median 4.5 %.
 
     Examples
     --------
@@ -1007,6 +1108,17 @@ def fit_indicial(
     >>> two = fit_indicial(data, groups=2, n_starts=2)
     >>> two.identified, len(two.undetermined) > 0
     (False, True)
+
+    For a structure: the B/D = 5 deck's derivatives (Tables 8-9) fitted for its
+    section. One group cannot reproduce the onset even with flutter weights, two
+    groups do, and both pass the check (p-k on the data, 7.18 m/s, is the reference):
+
+    >>> bluff = presets.BLUFF_MODEL_2.derivatives(np.linspace(1.0, 20.0, 16))
+    >>> for groups in (1, 2):
+    ...     fit = fit_indicial(bluff, groups, section=presets.BLUFF_SECTION, rho=1.25)
+    ...     print(groups, round(fit.onset.U, 2), round(fit.reference.U, 2), fit.physical)
+    1 4.8 7.18 True
+    2 7.18 7.18 True
     """
     data_fd = _check_derivatives(derivatives)
     g = _groups(groups)
@@ -1033,9 +1145,7 @@ def fit_indicial(
     _check_counts(layout, n)
     k = np.pi / U_red
     k_min, k_max = float(k.min()), float(k.max())
-    if b_bounds is None:
-        b_lo, b_hi = k_min / _B_BELOW, 100.0 * k_max
-    else:
+    if b_bounds is not None:
         try:
             b_lo, b_hi = b_bounds
         except (TypeError, ValueError):
@@ -1044,11 +1154,44 @@ def fit_indicial(
         if b_lo >= b_hi:
             raise ValueError(f"b_bounds must be increasing, got {b_bounds!r}")
     data = data_fd.as_array()
-    factor = _weights(weights, n) / _scales(data)[:, None]
-    fit = _fit_separable(
+    w = _weights(weights, n)
+    structure = _check_structure(section, rho, U_range)
+    reference = sensitivity = accept = None
+    note = ""
+    if structure is not None:
+        from .flutter import eigen_flutter
+
+        U_min, U_max = structure
+        reference = eigen_flutter(section, data_fd, rho, U_min=U_min, U_max=U_max)
+        if reference.found and reference.kind == "flutter":
+            sensitivity = onset_sensitivity(section, data_fd, rho, reference)
+            # the decay rates reach the flutter frequency also where it is outside
+            k_min = min(k_min, np.pi / sensitivity.U_red)
+            if flutter_weighting:
+                w = w * flutter_weights(section, data_fd, rho, reference)
+        elif flutter_weighting:
+            note = (f"; fitted without flutter weights: p-k on the data finds no flutter "
+                    f"onset ({reference.message})")
+
+        def accept(model):
+            return _check_onset(section, rho, model, reference, U_max)
+
+    if b_bounds is None:
+        b_lo, b_hi = k_min / _B_BELOW, 100.0 * k_max
+    factor = w / _scales(data)[:, None]
+    fit, verdict = _fit_separable(
         data_fd, layout, factor, np.log(b_lo), np.log(b_hi), n_starts=n_starts, seed=seed,
-        max_nfev=max_nfev, tol=_TOL_SEPARABLE, grid_range=(np.log(k_min / 3.0), np.log(3.0 * k_max)),
+        max_nfev=max_nfev, tol=_TOL_SEPARABLE,
+        grid_range=(np.log(k_min / 3.0), np.log(3.0 * k_max)), accept=accept,
     )
+    if structure is not None:
+        onset, flags = verdict
+        std = None
+        if sensitivity is not None and onset.found and onset.kind == "flutter":
+            std = _onset_std(layout, fit, sensitivity, onset.U_red, w)
+        fit = replace(fit, onset=onset, reference=reference, onset_flags=flags,
+                      onset_std=std, sensitivity=sensitivity,
+                      message=fit.message + note + "".join(f"; {f}" for f in flags))
     # report decay rates, not their logarithms (delta method for the errors)
     params, errors = {}, {}
     for name, value in fit.parameters.items():
@@ -1060,6 +1203,125 @@ def fit_indicial(
             params[name], errors[name] = value, se
     return _with_flags(replace(fit, parameters=params, standard_errors=errors))
 
+
+
+#: largest relative difference of the model's flutter frequency from p-k on the data
+_FREQUENCY_TOLERANCE = 0.1
+
+
+def _check_structure(section, rho, U_range):
+    """``(U_min, U_max)`` of the checks, or ``None`` without a structure."""
+    from .section import Section
+
+    if section is None and rho is None:
+        if U_range is not None:
+            raise ValueError("U_range needs section and rho (it is the range of their "
+                             f"flutter analysis), got U_range = {U_range!r} alone")
+        return None
+    if section is None or rho is None:
+        raise ValueError(
+            f"section and rho must be given together (the fit then serves that "
+            f"structure's onset) or not at all, got section = {section!r}, rho = {rho!r}"
+        )
+    if not isinstance(section, Section):
+        raise ValueError(f"section must be a Section, got {type(section).__name__}")
+    _checks.positive("rho", rho)
+    if U_range is None:
+        return None, None
+    try:
+        lo, hi = U_range
+    except (TypeError, ValueError):
+        raise ValueError(f"U_range must be a pair (U_min, U_max) [m/s], got {U_range!r}") from None
+    lo, hi = _checks.positive("U_range[0]", lo), _checks.positive("U_range[1]", hi)
+    if lo >= hi:
+        raise ValueError(f"U_range must be increasing, got {U_range!r}")
+    return lo, hi
+
+
+def _check_onset(section, rho, model, reference, U_max):
+    """The model's state-space onset and why it disagrees with p-k on the data."""
+    from .flutter import flutter_onset
+
+    onset = flutter_onset(section, model, rho, U_max=U_max)
+    ref, flags = reference, []
+    lo, hi = ref.U_range
+    what = _describe(onset) if onset.found else ""
+    if ref.found:
+        said = f"p-k on the data: {_describe(ref)}"
+        if not onset.found:
+            flags.append(f"the model finds no instability up to {onset.U_range[1]:.4g} m/s; "
+                         f"{said}")
+        elif onset.kind != ref.kind:
+            flags.append(f"the model's onset is {what}; {said}")
+        elif onset.kind == "flutter":
+            if onset.branch != ref.branch:
+                flags.append(f"wrong branch: the model's onset is {what}; {said}")
+            if abs(onset.f / ref.f - 1.0) > _FREQUENCY_TOLERANCE:
+                flags.append(f"wrong frequency (more than {_FREQUENCY_TOLERANCE:.0%} off): "
+                             f"the model's onset is {what}; {said}")
+    elif onset.found and onset.U <= hi and onset.branch not in _unstable_branches(ref):
+        where = (f"below {lo:.4g} m/s, the lowest wind speed p-k on the data searched"
+                 if onset.U < lo else f"where p-k on the data finds none in [{lo:.4g}, "
+                 f"{hi:.4g}] m/s")
+        flags.append(f"an instability the data do not show: {what}, {where}")
+    return onset, tuple(flags)
+
+
+def _describe(onset) -> str:
+    """``"flutter of the torsion branch at 86.1 m/s, 0.258 Hz"`` or ``"static
+    divergence at 7.42 m/s"`` (a zero-frequency instability belongs to no flutter
+    branch, whatever branch the tracking names)."""
+    if onset.kind == "divergence":
+        return f"static divergence at {onset.U:.4g} m/s"
+    return f"{onset.kind} of the {onset.branch} branch at {onset.U:.4g} m/s, {onset.f:.4g} Hz"
+
+
+def _unstable_branches(reference) -> set:
+    """Branches with negative damping somewhere in the sweep of a p-k analysis that
+    found no onset (e.g. one already unstable at the lowest wind speed searched)."""
+    sweep = getattr(reference, "sweep", None)
+    if sweep is None:
+        return set()
+    damping = np.asarray(sweep.damping, dtype=float)
+    return {name for name, d in zip(sweep.branches, damping)
+            if np.isfinite(d).any() and np.nanmin(d) < 0}
+
+
+def _onset_std(layout, fit, sensitivity, U_red, w):
+    """Linearised standard deviation of the onset (see ``FitResult.onset_std``).
+
+    With weights ``w`` the parameters' covariance is the sandwich
+    ``A^+ (J^T W^2 s^2 W^2 J) A^+``, ``A = J^T W^2 J``, of the scaled (unweighted)
+    Jacobian ``J`` and the variance ``s^2`` of the scaled residuals: the data's scatter
+    is taken as the same for every point in units of each derivative's RMS, as the
+    unweighted fit takes it; the weights only choose the estimate. Parameters on a
+    bound are held, directions the data do not determine (singular values of ``W J``
+    below ``1e-8`` of the largest) are left out.
+    """
+    data = fit.data.as_array()
+    scale = _scales(data)[:, None]
+    U = fit.data.U_red
+    n = U.size
+    x = fit.x
+    free = np.array([name not in fit.at_bounds for name in layout.names])
+    J = (layout.jacobian(x, U) / scale[:, :, None]).reshape(8 * n, layout.p)[:, free]
+    r = ((fit.fitted.as_array() - data) / scale).ravel()
+    wv = w.ravel()
+    used = wv > 0
+    m = int(used.sum())
+    dof = m - int(free.sum())
+    if dof <= 0:
+        return None
+    s2 = float((r[used] ** 2).sum() / dof)
+    WJ = wv[:, None] * J
+    _, S, Vt = np.linalg.svd(WJ, full_matrices=False)
+    kept = S > 1e-8 * S[0] if S.size and S[0] > 0 else np.zeros(S.size, dtype=bool)
+    A_pinv = (Vt[kept].T / S[kept] ** 2) @ Vt[kept]  # (J^T W^2 J)^+
+    W2J = (wv**2)[:, None] * J
+    cov = A_pinv @ (s2 * W2J.T @ W2J) @ A_pinv
+    dX = layout.jacobian(x, np.array([float(U_red)]))[:, 0, :][:, free]  # (8, p_free)
+    g = np.array([sensitivity.absolute[k] for k in NAMES]) @ dX
+    return float(np.sqrt(max(g @ cov @ g, 0.0)))
 
 # ------------------------------------------------------- flutter sensitivity, weights
 
@@ -1284,6 +1546,7 @@ class GroupChoice:
     n_parameters : int
         Number of fitted parameters.
     fit : FitResult
+        The fit, with its check (``fit.onset``, ``fit.onset_flags``).
     onset : FlutterResult
         :func:`indicial.flutter_onset` of the fitted model on the section.
     """
@@ -1292,6 +1555,24 @@ class GroupChoice:
     n_parameters: int
     fit: FitResult
     onset: object
+
+    @property
+    def onset_error(self) -> float | None:
+        """``onset.U / U_p-k - 1`` against p-k on the data, ``None`` if either is missing."""
+        return self.fit.onset_error
+
+    @property
+    def flags(self) -> tuple:
+        """Why the candidate is not physical (``fit.onset_flags``, and ``"not
+        converged"`` when the optimiser stopped on its budget)."""
+        return (() if self.fit.converged else ("not converged",)) + self.fit.onset_flags
+
+    @property
+    def aic(self) -> float:
+        """Akaike's criterion ``m ln(2 cost / m) + 2 p`` of the fit (``m`` data values,
+        ``p`` parameters), for the rule without a reference onset."""
+        m = 8 * len(self.fit.data)
+        return float(m * np.log(max(2 * self.fit.cost, 1e-300) / m) + 2 * self.n_parameters)
 
 
 @dataclass(frozen=True, eq=False)
@@ -1304,31 +1585,67 @@ class GroupComparison:
     reference : FlutterResult or None
         :func:`indicial.eigen_flutter` on the data themselves, the onset every fit
         should approach (``None`` when not asked for).
+    recommended : GroupChoice or None
+        The candidate the rule picks; ``None`` when every candidate is flagged.
+    rule : str
+        The rule, and why it picked ``recommended`` (or nothing).
     """
 
     choices: tuple
     reference: object
+    recommended: object = None
+    rule: str = ""
 
     def table(self) -> str:
-        """A plain-text table: groups, parameters, cost, worst residual, onset."""
+        """A plain-text table: groups, parameters, cost, worst residual, onset, its
+        difference from p-k on the data, the flags, and the recommendation."""
         lines = [
             f"{'groups (Ly La My Ma)':>22} {'params':>6} {'cost':>10} {'max resid':>9} "
-            f"{'U_crit':>9} {'f_crit':>7}"
+            f"{'U_crit':>9} {'f_crit':>7} {'vs p-k':>7}  flags"
         ]
         for c in self.choices:
             gs = " ".join(str(c.groups[f]) for f in FUNCTIONS)
             U = f"{c.onset.U:9.4g}" if c.onset.found else f"{'none':>9}"
             fr = f"{c.onset.f:7.4g}" if c.onset.found else f"{'':>7}"
+            err = f"{100 * c.onset_error:+6.2f}%" if c.onset_error is not None else f"{'-':>7}"
+            mark = "  <- recommended" if c is self.recommended else ""
+            flags = "; ".join(c.flags) if c.flags else "none"
             lines.append(
                 f"{gs:>22} {c.n_parameters:6d} {c.fit.cost:10.3g} {c.fit.max_residual:9.3g} "
-                f"{U} {fr}"
+                f"{U} {fr} {err}  {flags}{mark}"
             )
         if self.reference is not None:
             r = self.reference
             U = f"{r.U:9.4g}" if r.found else f"{'none':>9}"
             fr = f"{r.f:7.4g}" if r.found else f"{'':>7}"
             lines.append(f"{'p-k on the data':>22} {'':6} {'':10} {'':9} {U} {fr}")
+        if self.rule:
+            lines.append(self.rule)
         return "\n".join(lines)
+
+
+def _recommend(choices, reference, tolerance: float):
+    """The rule of :func:`compare_groups`: ``(choice or None, explanation)``."""
+    ok = [c for c in choices if not c.flags and c.onset.found]
+    if not ok:
+        return None, ("recommended: none - every candidate is flagged (see its flags) or "
+                      "finds no onset")
+    if reference is not None and reference.found:
+        within = [c for c in ok if abs(c.onset_error) <= tolerance]
+        if within:
+            pick = min(within, key=lambda c: (c.n_parameters, abs(c.onset_error)))
+            why = (f"the fewest parameters among the unflagged candidates whose onset is "
+                   f"within {tolerance:.1%} of p-k on the data")
+        else:
+            pick = min(ok, key=lambda c: abs(c.onset_error))
+            why = (f"no unflagged candidate within {tolerance:.1%} of p-k on the data: the "
+                   f"one closest to it")
+    else:
+        pick = min(ok, key=lambda c: c.aic)
+        why = ("no p-k onset on the data to compare with: the smallest Akaike criterion "
+               "among the unflagged candidates")
+    label = " ".join(str(pick.groups[f]) for f in FUNCTIONS)
+    return pick, f"recommended: groups {label} ({why})"
 
 
 def compare_groups(
@@ -1343,13 +1660,23 @@ def compare_groups(
     seed: int = 0,
     n_starts: int = 4,
     reference: bool = True,
+    flutter_weighting: bool = True,
+    U_range: tuple[float, float] | None = None,
+    tolerance: float = 0.02,
 ) -> GroupComparison:
-    """Fit the paper's model with several numbers of groups and compare their onsets.
+    """Fit the paper's model with several numbers of groups and recommend one.
 
     One group per function is enough for a streamlined deck and can mislead for a
     bluff one (paper Table 10: 5.35 m/s with one group, 7.20 m/s with two for the
-    moment, 6.65 m/s from the measured derivatives): look at the residuals and at
-    whether the onset settles as groups are added.
+    moment, 6.65 m/s from the measured derivatives). Every candidate is fitted for
+    the section (:func:`fit_indicial` with ``section`` and ``rho``: flutter weights,
+    and the check of its onset against p-k on the data).
+
+    The rule: a candidate is out if it is flagged (its onset fails the check, or the
+    optimiser did not converge) or finds no onset. Of the others, with a p-k onset on
+    the data, the one with the fewest parameters whose onset is within ``tolerance``
+    of it (ties: the closer onset), or, if none is, the closest; without a p-k onset,
+    the smallest Akaike criterion (:attr:`GroupChoice.aic`). Never a flagged one.
 
     Parameters
     ----------
@@ -1360,14 +1687,23 @@ def compare_groups(
         Air density [kg/m^3].
     groups : sequence of int or mapping, optional
         The candidates (each as ``fit_indicial``'s ``groups``).
-    CL_slope, CM_slope, weights, seed, n_starts
+    CL_slope, CM_slope, weights, seed, n_starts, flutter_weighting, U_range
         As for :func:`fit_indicial`.
     reference : bool, optional
-        Also run :func:`indicial.eigen_flutter` on the data (default true).
+        Report p-k on the data as ``reference`` (default true; the fits' check runs
+        it either way).
+    tolerance : float, optional
+        Relative onset difference from p-k on the data that the rule accepts, in
+        ``(0, 1)`` (default 0.02).
 
     Returns
     -------
     GroupComparison
+
+    Raises
+    ------
+    ValueError
+        As :func:`fit_indicial`, or for a ``tolerance`` outside ``(0, 1)``.
 
     Examples
     --------
@@ -1376,19 +1712,21 @@ def compare_groups(
     >>> from indicial.identify import compare_groups
     >>> data = presets.BLUFF_MODEL_2.derivatives(np.linspace(2.0, 20.0, 14))
     >>> cmp = compare_groups(data, presets.BLUFF_SECTION, presets.RHO, groups=(1, 2),
-    ...                      n_starts=2, reference=False)
-    >>> [round(c.onset.U, 1) for c in cmp.choices]
-    [4.2, 7.2]
+    ...                      n_starts=2)
+    >>> [round(c.onset.U, 1) for c in cmp.choices], cmp.recommended is cmp.choices[1]
+    ([4.8, 7.2], True)
     """
-    from .flutter import eigen_flutter, flutter_onset
-
+    tolerance = _checks.in_range("tolerance", tolerance, 0.0, 1.0)
+    if tolerance <= 0.0 or tolerance >= 1.0:
+        raise ValueError(f"tolerance must lie in (0, 1), got {tolerance!r}")
     data_fd = _check_derivatives(derivatives)
     choices = []
     for gr in groups:
         fit = fit_indicial(
-            data_fd, gr, CL_slope, CM_slope, weights, seed, n_starts=n_starts
+            data_fd, gr, CL_slope, CM_slope, weights, seed, n_starts=n_starts,
+            section=section, rho=rho, U_range=U_range, flutter_weighting=flutter_weighting,
         )
-        onset = flutter_onset(section, fit.model, rho)
-        choices.append(GroupChoice(_groups(gr), len(fit.parameters), fit, onset))
-    ref = eigen_flutter(section, data_fd, rho) if reference else None
-    return GroupComparison(tuple(choices), ref)
+        choices.append(GroupChoice(_groups(gr), len(fit.parameters), fit, fit.onset))
+    ref = choices[0].fit.reference if choices else None
+    pick, rule = _recommend(choices, ref, tolerance)
+    return GroupComparison(tuple(choices), ref if reference else None, pick, rule)

@@ -508,3 +508,112 @@ def test_onset_sensitivity_matches_finite_differences(key):
             onsets.append(eigen_flutter(section, table, RHO, rtol=1e-10).U)
         fd_value = (onsets[0] - onsets[1]) / (2 * h)
         assert s.absolute[name] == pytest.approx(fd_value, rel=1e-3, abs=1e-4 * largest), name
+
+
+# ------------------------------------------------- fits that serve a structure's onset
+
+TWO_FOR_MOMENT = {"lift_heave": 1, "lift_torsion": 1, "moment_heave": 2, "moment_torsion": 2}
+
+
+def test_fit_for_a_structure_reproduces_the_models_onset_and_passes_the_check():
+    """Tables 8-9 (two groups for the moment) at 16 reduced velocities, fitted for
+    their section: the fitted model's state-space onset is that of the original model
+    (flutter_onset of Tables 8-9: 7.18 m/s, model.md), p-k on the data agrees with it
+    to 0.1 % (a second method), and the check raises nothing."""
+    section, model = CASES["bluff-2"]
+    data = model.derivatives(np.linspace(1.0, 20.0, 16))
+    fit = fit_indicial(data, TWO_FOR_MOMENT, section=section, rho=RHO, n_starts=2)
+    true = flutter_onset(section, model, RHO)
+    assert fit.onset.U == pytest.approx(true.U, rel=1e-4)
+    assert fit.reference.U == pytest.approx(true.U, rel=1e-3)
+    assert fit.onset.branch == fit.reference.branch == true.branch
+    assert fit.physical and fit.onset_flags == ()
+    assert abs(fit.onset_error) < 1e-3
+    assert fit.sensitivity is not None and fit.onset_std < 1e-3 * fit.onset.U  # exact data
+
+
+def test_without_a_structure_nothing_is_checked():
+    data = presets.STREAMLINED_MODEL.derivatives(np.linspace(1.0, 20.0, 12))
+    fit = fit_indicial(data, 1, n_starts=1)
+    assert fit.onset is None and fit.reference is None and fit.onset_error is None
+    assert fit.physical and fit.onset_std is None
+
+
+def test_a_static_divergence_below_the_flutter_onset_is_flagged():
+    """Issue 11's degenerate fits: a slow group that has not decayed where the data end.
+    Tables 2-3 with Phi_Ma = 20 - 19 exp(-0.001 s) - (Table 3's group): at the flutter
+    frequencies (k ~ 0.1-3 >> 0.001) nearly the original function, but its steady value
+    is 20, so the deck diverges at U_d = sqrt(2 k_alpha / (rho B^2 CM' Phi(inf)))
+    (quasi-steady moment q B^2 CM' Phi(inf) alpha against the torsional stiffness),
+    7.42 m/s, below the flutter onset of 15.25 m/s (model.md). p-k on the original
+    derivatives finds flutter; the check flags the model's onset."""
+    from indicial.identify import _check_onset
+
+    section, model = CASES["streamlined"]
+    phi = IndicialFunction(model.moment_torsion.terms + ((19.0, 1e-3),), a0=20.0)
+    wrong = replace(model, moment_torsion=phi)
+    U_d = np.sqrt(2 * section.k_torsion / (RHO * section.B**2 * model.CM_slope * 20.0))
+    reference = eigen_flutter(section, model.derivatives(np.linspace(1.0, 20.0, 40)), RHO)
+    onset, flags = _check_onset(section, RHO, wrong, reference, None)
+    assert onset.kind == "divergence" and onset.U == pytest.approx(U_d, rel=1e-4)
+    assert U_d < 0.5 * reference.U
+    assert len(flags) == 1
+    assert "static divergence at 7.419 m/s" in flags[0]
+    assert "p-k on the data: flutter of the torsion branch" in flags[0]
+
+
+def test_onset_std_matches_the_scatter_over_noisy_fits():
+    """The linearised onset uncertainty (sandwich covariance of the weighted fit)
+    against the spread of the onsets of 12 fits to independently noisy data (3 % of
+    each derivative's RMS, seeds 0-11), Tables 2-3, one group, fitted for their
+    section. Measured: spread 0.24 m/s over 20 seeds, median predicted 0.24 m/s."""
+    section, model = CASES["streamlined"]
+    U = np.linspace(1.0, 20.0, 16)
+    onsets, stds = [], []
+    for seed in range(12):
+        fit = fit_indicial(noisy(model, U, seed)[0], 1, section=section, rho=RHO,
+                           n_starts=1)
+        onsets.append(fit.onset.U)
+        stds.append(fit.onset_std)
+    spread = np.std(onsets, ddof=1)
+    assert 0.5 < np.median(stds) / spread < 2.0
+    # and the onsets scatter about the original model's (15.25 m/s, model.md)
+    assert abs(np.mean(onsets) - 15.25) < 3 * spread / np.sqrt(12) + 0.05
+
+
+def test_flutter_weights_follow_the_sensitivity():
+    """flutter_weights is |dU/dX_j| s_j (largest 1, floor 0.05) times a bell around the
+    flutter reduced velocity: the derivative with the largest |dU/dX_j| s_j, computed
+    here from onset_sensitivity, gets weight 1 at the point nearest U_red,c."""
+    from indicial.identify import flutter_weights, onset_sensitivity
+
+    section, model = CASES["bluff-2"]
+    data = model.derivatives(np.linspace(1.0, 20.0, 16))
+    w = flutter_weights(section, data, RHO)
+    s = onset_sensitivity(section, data, RHO)
+    rms = np.sqrt(np.mean(data.as_array() ** 2, axis=1))
+    expected = np.abs([s.absolute[k] for k in NAMES]) * rms
+    expected = np.maximum(expected / expected.max(), 0.05)
+    nearest = int(np.argmin(np.abs(np.log(data.U_red / s.U_red))))
+    assert w[:, nearest] == pytest.approx(expected, rel=1e-9)
+    assert w.max() == pytest.approx(1.0) and w.min() >= 0.05 * 0.2 - 1e-12
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"section": presets.BLUFF_SECTION}, "section and rho must be given together"),
+        ({"rho": 1.25}, "section and rho must be given together"),
+        ({"U_range": (1.0, 10.0)}, "U_range needs section and rho"),
+        ({"section": "deck", "rho": 1.25}, "section must be a Section"),
+        ({"section": presets.BLUFF_SECTION, "rho": -1.0}, "rho must be"),
+        ({"section": presets.BLUFF_SECTION, "rho": 1.25, "U_range": (10.0, 2.0)},
+         "U_range must be increasing"),
+        ({"section": presets.BLUFF_SECTION, "rho": 1.25, "U_range": 5.0},
+         "U_range must be a pair"),
+    ],
+)
+def test_bad_structure_input(kwargs, match):
+    data = presets.BLUFF_MODEL_2.derivatives(np.linspace(1.0, 20.0, 12))
+    with pytest.raises(ValueError, match=match):
+        fit_indicial(data, 1, n_starts=1, **kwargs)
