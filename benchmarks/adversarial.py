@@ -262,7 +262,8 @@ def check_kills(work: Path, n_kills: int, rng: random.Random, failures: list[str
         if wrong:
             problems.append(wrong)
         if "Traceback" in err:
-            problems.append("traceback: " + err.strip().splitlines()[-1])
+            tb = err[err.index("Traceback"):].strip().splitlines()
+            problems.append("traceback: " + " | ".join(tb[-6:]))
         if problems:
             failures.append(f"{what}: {'; '.join(problems)}")
         else:
@@ -275,14 +276,17 @@ def main(argv=None) -> int:
     parser.add_argument("--kills", type=int, default=20, help="kills (default: 20)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the kill moments")
     parser.add_argument("--keep", action="store_true", help="keep the work folder")
+    parser.add_argument("--kills-only", action="store_true", help="skip the bad-input part")
     args = parser.parse_args(argv)
     rng = random.Random(args.seed)
     work = Path(tempfile.mkdtemp(prefix="indicial-adversarial-"))
     failures: list[str] = []
     t0 = time.perf_counter()
     try:
-        print("bad input through the command line:")
-        n_bad = check_bad_input(work, failures)
+        n_bad = 0
+        if not args.kills_only:
+            print("bad input through the command line:")
+            n_bad = check_bad_input(work, failures)
         print(f"kills at random moments (seed {args.seed}):")
         n_kill = check_kills(work, args.kills, rng, failures)
     finally:

@@ -85,6 +85,22 @@ def _signals_as_interrupts():
     """SIGINT raises KeyboardInterrupt, SIGTERM and SIGHUP :class:`_Stopped` (one too),
     while inside; none of them while output files are put in place."""
     previous = {}
+    hook = sys.unraisablehook
+
+    def unraisable(info):
+        # An interrupt raised inside a finaliser (__del__, a weakref callback) is only
+        # printed, with a traceback, and the run goes on: raise the signal again, so
+        # that it stops the run outside the finaliser.
+        if isinstance(info.exc_value, KeyboardInterrupt):
+            import os
+            import threading
+
+            signum = getattr(info.exc_value, "signum", signal.SIGINT)
+            threading.Timer(0.01, os.kill, (os.getpid(), signum)).start()
+            return
+        hook(info)
+
+    sys.unraisablehook = unraisable
     for sig in (signal.SIGINT, getattr(signal, "SIGTERM", None),
                 getattr(signal, "SIGHUP", None)):
         if sig is None:
@@ -96,6 +112,7 @@ def _signals_as_interrupts():
     try:
         yield
     finally:
+        sys.unraisablehook = hook
         for sig, handler in previous.items():
             signal.signal(sig, handler)
 

@@ -214,3 +214,21 @@ def test_sigkill_during_reproduce_leaves_no_temporary(tmp_path):
     proc.communicate(timeout=60)
     assert _temporaries(tmp_path) == []
     assert not (out / "tables.json").exists() and not (out / "figures").exists()
+
+
+def test_an_interrupt_swallowed_by_a_finaliser_still_stops_the_run():
+    """Python only prints (with a traceback) a KeyboardInterrupt raised in __del__; the
+    command line raises the signal again so that the run stops, quietly."""
+    import gc
+
+    from indicial.cli import _signals_as_interrupts
+
+    class Finaliser:
+        def __del__(self):
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt), _signals_as_interrupts():
+        Finaliser()
+        gc.collect()
+        for _ in range(1000):  # the re-raised signal is handled between bytecodes
+            time.sleep(0.001)
