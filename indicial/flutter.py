@@ -627,7 +627,7 @@ def eigen_flutter(
     st = as_structure(structure)
     derivatives = _derivative_source(st, derivatives)
     exact = isinstance(derivatives, ExactDerivatives)
-    rho = _checks.positive("rho", rho)
+    rho = _checks.air_density("rho", rho)
     n_grid = _n_grid(n_grid)
     rtol = _checks.in_range("rtol", rtol, 1e-12, 0.1)
     if not isinstance(extrapolate, bool):

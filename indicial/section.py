@@ -45,6 +45,13 @@ class Section:
         Position of the centre of mass aft of the elastic axis, in half-chords
         (static unbalance), in ``[-1, 1]``. Default 0.
 
+    Warns
+    -----
+    PlausibilityWarning
+        For a width, frequency or damping ratio outside the range of real decks and
+        wind-tunnel models (a width in mm, a frequency in rad/s, a damping ratio in
+        percent).
+
     Raises
     ------
     ValueError
@@ -91,6 +98,7 @@ class Section:
         }
         for name, value in checked.items():
             object.__setattr__(self, name, value)
+        _plausible_section(self, ("f_heave", "f_torsion"), ("zeta_heave", "zeta_torsion"))
         S = self.m * self.x_alpha * self.b
         if self.I * self.m - S * S <= 0.0:
             raise ValueError(
@@ -166,6 +174,15 @@ class Section:
         U = _checks.non_negative("U", U)
         f = self.f_torsion if f is None else _checks.positive("f", f)
         return U / (f * self.B)
+
+
+def _plausible_section(section, frequencies, dampings, stacklevel: int = 5) -> None:
+    """Warn for a width, frequencies and damping ratios unlike real decks and models."""
+    _checks.plausible_as("B", "B", section.B, stacklevel=stacklevel)
+    for name in frequencies:
+        _checks.plausible_as("frequency", name, getattr(section, name), stacklevel=stacklevel)
+    for name in dampings:
+        _checks.plausible_as("damping", name, getattr(section, name), stacklevel=stacklevel)
 
 
 def invert_mass(mass: np.ndarray) -> np.ndarray:

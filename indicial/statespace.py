@@ -93,7 +93,7 @@ def assemble(structure, model, rho: float) -> Assembly:
         Air density [kg/m^3].
     """
     st = as_structure(structure)
-    rho = _checks.positive("rho", rho)
+    rho = _checks.air_density("rho", rho, stacklevel=5)
     load = as_load_model(model)
     load.check_section(st)
     N = st.n_coordinates
@@ -248,6 +248,7 @@ def state_space(structure, model, U: float, rho: float):
     import control
 
     U = _checks.positive("U", U)
+    _checks.plausible_as("U", "U", U)
     asm = assemble(structure, model, rho)
     return control.ss(
         asm.A(U), asm.B, asm.C(U), asm.D,

@@ -214,6 +214,10 @@ class ModalStructure:
         for j, z in enumerate(zeta):
             _checks.in_range(f"damping[{j}]", z, 0.0, 1.0, hi_open=True)
         B = _checks.positive("B", B)
+        _checks.plausible_as("B", "B", B)
+        for j in range(N):
+            _checks.plausible_as("frequency", f"frequencies[{j}]", f[j])
+            _checks.plausible_as("damping", f"damping[{j}]", zeta[j])
         for j in range(N):
             rot = np.abs(Phi[j, 2]).max()
             trans = np.abs(Phi[j, :2]).max()
@@ -417,6 +421,10 @@ class Section3:
             object.__setattr__(
                 self, nm, _checks.in_range(nm, getattr(self, nm), 0.0, 1.0, hi_open=True))
         object.__setattr__(self, "a", _checks.in_range("a", self.a, -1.0, 1.0))
+        from .section import _plausible_section
+
+        _plausible_section(self, ("f_lateral", "f_heave", "f_torsion"),
+                           ("zeta_lateral", "zeta_heave", "zeta_torsion"))
 
     @property
     def b(self) -> float:

@@ -202,9 +202,9 @@ def test_hodges_pierce_is_dimensionless():
     """Only mu, r^2, the frequency ratio, a and x_alpha matter: another b, rho and
     frequency give the same reduced flutter speed."""
     one = hodges_pierce_section()
-    two = hodges_pierce_section(b=3.0, rho=0.4, f_torsion=0.3)
+    two = hodges_pierce_section(b=3.0, rho=0.6, f_torsion=0.3)
     r1 = flutter_onset(one, thin_airfoil(a=one.a), RHO)
-    r2 = flutter_onset(two, thin_airfoil(a=two.a), 0.4)
+    r2 = flutter_onset(two, thin_airfoil(a=two.a), 0.6)
     assert r1.U / (one.b * one.omega_torsion) == pytest.approx(
         r2.U / (two.b * two.omega_torsion), rel=1e-6
     )
