@@ -26,8 +26,11 @@ reference onset is ``eigen_flutter(section, data, 1.25, U_min, U_max)`` with
 ``|U_model / U_p-k - 1|`` over the series with a reference onset (median, worst,
 within 2 % and 5 %), how many fits have onset flags (``FitResult.onset_flags``; for
 ``derivatives`` the same check run afterwards), how many onsets of the wrong kind,
-branch or frequency went unflagged (must be 0), how many fits converged, and the median
-and largest time per fit (the checks included for ``flutter``). Targets with 2 groups
+branch or frequency went unflagged where p-k on the data has an onset (must be 0), how
+many model onsets are reported unflagged where p-k on the data has none to compare
+with (it found no onset but the same branch unstable somewhere in its sweep, e.g.
+already at the lowest wind speed: unverified, not confirmed), how many fits converged,
+and the median and largest time per fit (the checks included for ``flutter``). Targets with 2 groups
 (flutter method, heavy section): every series with a reference onset within 5 %,
 median under 1.5 %, none unflagged of the wrong branch, median time under 0.5 s.
 
@@ -123,9 +126,8 @@ def langenuen_series(folder: Path = LANGENUEN) -> list[tuple[str, FlutterDerivat
 
 
 def _wrong(onset, ref) -> bool:
-    """An onset of another kind, branch or frequency (> 10 %) than p-k on the data."""
-    if not ref.found:
-        return onset.found and onset.U <= ref.U_range[1]
+    """With a p-k onset on the data: the model's onset is missing or of another kind,
+    branch or frequency (> 10 %)."""
     if not onset.found or onset.kind != ref.kind:
         return True
     return onset.kind == "flutter" and (
@@ -141,6 +143,7 @@ def run_langenuen(groups=(1, 2, 3)) -> list[dict]:
         for g in groups:
             for method in ("derivatives", "flutter"):
                 errors, times, flagged, unflagged_wrong, converged = [], [], 0, 0, 0
+                unverified = 0
                 worst_case = ("", 0.0)
                 for (label, fd), ref in zip(series, refs):
                     t0 = time.perf_counter()
@@ -155,8 +158,10 @@ def run_langenuen(groups=(1, 2, 3)) -> list[dict]:
                         onset, flags = _check_onset(section, RHO, fit.model, ref, U_max)
                     converged += fit.converged
                     flagged += bool(flags)
-                    unflagged_wrong += _wrong(onset, ref) and not flags
-                    if ref.found:
+                    if not ref.found:
+                        unverified += onset.found and not flags
+                    else:
+                        unflagged_wrong += _wrong(onset, ref) and not flags
                         e = abs(onset.U / ref.U - 1) if onset.found else np.inf
                         errors.append(e)
                         if e > worst_case[1]:
@@ -169,6 +174,7 @@ def run_langenuen(groups=(1, 2, 3)) -> list[dict]:
                     "worst_series": worst_case[0],
                     "within_2": int((e < 0.02).sum()), "within_5": int((e < 0.05).sum()),
                     "flagged": flagged, "unflagged_wrong": unflagged_wrong,
+                    "unverified": unverified,
                     "converged": converged, "median_s": statistics.median(times),
                     "max_s": max(times),
                 })
@@ -203,12 +209,14 @@ def main(argv=None) -> int:
               f"the series with a p-k onset")
         print(f"{'structure':<9} {'groups':>6} {'method':<11} {'n':>3} {'median':>7} "
               f"{'worst':>7} {'<2%':>4} {'<5%':>4} {'flagged':>7} {'wrong,unfl':>10} "
+              f"{'unverif':>7} "
               f"{'conv':>5} {'med s':>6} {'max s':>6}  worst series")
         for r in rows:
             print(f"{r['structure']:<9} {r['groups']:6d} {r['method']:<11} "
                   f"{r['with_reference']:3d} {100 * r['median']:6.2f}% {100 * r['worst']:6.1f}% "
                   f"{r['within_2']:4d} {r['within_5']:4d} {r['flagged']:7d} "
-                  f"{r['unflagged_wrong']:10d} {r['converged']:5d} {r['median_s']:6.3f} "
+                  f"{r['unflagged_wrong']:10d} {r['unverified']:7d} {r['converged']:5d} "
+                  f"{r['median_s']:6.3f} "
                   f"{r['max_s']:6.3f}  {r['worst_series']}")
         result["langenuen"] = rows
     if args.json:

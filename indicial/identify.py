@@ -133,7 +133,8 @@ class FitResult:
     onset_std : float or None
         One standard deviation of the model's onset from the fit [m/s], linearised:
         ``sqrt(g^T C g)`` with ``C`` the covariance of the parameters (the sandwich
-        form for weighted residuals, over the directions the data determine) and ``g`` the
+        form HC3 for the weighted residuals, over the directions the data determine)
+        and ``g`` the
         gradient of the p-k onset with respect to them, ``dU/dX`` of the data
         (:func:`onset_sensitivity`) times the derivative of the model's ``X`` at the
         model's flutter reduced velocity. ``None`` without a reference onset. It
@@ -1291,12 +1292,14 @@ def _onset_std(layout, fit, sensitivity, U_red, w):
     """Linearised standard deviation of the onset (see ``FitResult.onset_std``).
 
     With weights ``w`` the parameters' covariance is the sandwich
-    ``A^+ (J^T W^2 s^2 W^2 J) A^+``, ``A = J^T W^2 J``, of the scaled (unweighted)
-    Jacobian ``J`` and the variance ``s^2`` of the scaled residuals: the data's scatter
-    is taken as the same for every point in units of each derivative's RMS, as the
-    unweighted fit takes it; the weights only choose the estimate. Parameters on a
-    bound are held, directions the data do not determine (singular values of ``W J``
-    below ``1e-8`` of the largest) are left out.
+    ``A^+ (J^T W^2 R^2 W^2 J) A^+``, ``A = J^T W^2 J``, of the scaled (unweighted)
+    Jacobian ``J`` and the scaled residuals over one minus their leverage,
+    ``R = diag(r_i / (1 - h_ii))`` (the heteroscedasticity-consistent form HC3 of
+    MacKinnon & White 1985, doi:10.1016/0304-4076(85)90158-7): each point's scatter
+    is its own residual, so a derivative the weights leave unfitted, whose misfit is
+    not noise, enters only with its small weight. Parameters on a bound are held, directions the
+    data do not determine (singular values of ``W J`` below ``1e-8`` of the largest)
+    are left out.
     """
     data = fit.data.as_array()
     scale = _scales(data)[:, None]
@@ -1312,13 +1315,15 @@ def _onset_std(layout, fit, sensitivity, U_red, w):
     dof = m - int(free.sum())
     if dof <= 0:
         return None
-    s2 = float((r[used] ** 2).sum() / dof)
     WJ = wv[:, None] * J
     _, S, Vt = np.linalg.svd(WJ, full_matrices=False)
     kept = S > 1e-8 * S[0] if S.size and S[0] > 0 else np.zeros(S.size, dtype=bool)
     A_pinv = (Vt[kept].T / S[kept] ** 2) @ Vt[kept]  # (J^T W^2 J)^+
-    W2J = (wv**2)[:, None] * J
-    cov = A_pinv @ (s2 * W2J.T @ W2J) @ A_pinv
+    # HC3: each point's own residual, over one minus its leverage
+    leverage = np.einsum("ij,jk,ik->i", WJ, A_pinv, WJ)
+    r3 = r / np.maximum(1.0 - leverage, 1e-3)
+    W2J = (wv**2 * r3)[:, None] * J
+    cov = A_pinv @ (W2J.T @ W2J) @ A_pinv
     dX = layout.jacobian(x, np.array([float(U_red)]))[:, 0, :][:, free]  # (8, p_free)
     g = np.array([sensitivity.absolute[k] for k in NAMES]) @ dX
     return float(np.sqrt(max(g @ cov @ g, 0.0)))

@@ -563,10 +563,12 @@ def test_a_static_divergence_below_the_flutter_onset_is_flagged():
 
 
 def test_onset_std_matches_the_scatter_over_noisy_fits():
-    """The linearised onset uncertainty (sandwich covariance of the weighted fit)
+    """The linearised onset uncertainty (HC3 sandwich covariance of the weighted fit)
     against the spread of the onsets of 12 fits to independently noisy data (3 % of
     each derivative's RMS, seeds 0-11), Tables 2-3, one group, fitted for their
-    section. Measured: spread 0.24 m/s over 20 seeds, median predicted 0.24 m/s."""
+    section. Measured over seeds 0-19: spread 0.24 m/s, predicted median 0.18 m/s,
+    mean 0.21 m/s (Tables 8-9, two groups for the moment: spread 0.46, predicted
+    median 0.38, mean 0.86 m/s)."""
     section, model = CASES["streamlined"]
     U = np.linspace(1.0, 20.0, 16)
     onsets, stds = [], []

@@ -151,3 +151,35 @@ else:
                                        measured_label="Langenuen LN22, 3.5 m")
     fig.savefig(OUT / "langenuen-fits.png", dpi=80)
     print("wrote", OUT / "langenuen-fits.png")
+
+# %% [markdown]
+# ## Part 3: a fit that serves a structure's flutter onset
+#
+# A fitted model is only worth its onset. Given the structure and the air density,
+# ``fit_indicial`` weights the residuals by how much each derivative moves the
+# onset (``onset_sensitivity``: the derivative of the p-k onset with respect to each
+# flutter derivative, from a perturbation of the p-k eigenvalue) and emphasises the
+# reduced velocities around flutter (``flutter_weights``). After the fit it checks
+# the model's own state-space onset against p-k on the data: same kind (flutter or
+# divergence), same branch, frequency within 10 %. A model that goes unstable in a
+# way the data do not show is flagged in ``onset_flags``, not reported as an onset.
+# The structure here is the heavy full-scale section of issue 11 (B = 31 m).
+
+# %%
+if folder is not None:
+    heavy = indicial.Section(m=90960.0, I=9.88e6, f_heave=0.1, f_torsion=0.278,
+                             zeta_heave=0.003, zeta_torsion=0.003, B=31.0)
+    served = indicial.fit_indicial(langenuen, 2, section=heavy, rho=1.25,
+                                   U_range=(80.0, 400.0))
+    sens = served.sensitivity
+    print("dU/U per dX/X at flutter:",
+          ", ".join(f"{k} {v:+.3f}" for k, v in sens.relative.items()))
+    print(f"model: {served.onset.message}; p-k on the data: {served.reference.message}")
+    print(f"onset {served.onset.U:.1f} +- {served.onset_std:.1f} m/s "
+          f"({100 * served.onset_error:+.2f} % from p-k), flags: {served.onset_flags or 'none'}")
+    assert served.physical and abs(served.onset_error) < 0.05
+    comparison = indicial.compare_groups(langenuen, heavy, 1.25, groups=(1, 2),
+                                         U_range=(80.0, 400.0),
+                                         n_starts=2 if QUICK else 4)
+    print(comparison.table())
+    assert comparison.recommended is not None and not comparison.recommended.flags

@@ -1,0 +1,67 @@
+"""Identification that serves the flutter onset, on real wind-tunnel data (issue 11).
+
+The Langenuen deck (NTNU wind tunnel, ``../shared/data/langenuen-ntnu``; skipped where
+the folder is absent), fitted for the heavy full-scale section of issue 11. The
+reference every fit is judged by is p-k on the measured derivatives themselves
+(:func:`indicial.eigen_flutter`, a second, independent method), searched over 80-400
+m/s as in the issue. The all-series sweep is ``benchmarks/bench_identify.py``.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from indicial import Section, eigen_flutter
+from indicial.conventions import to_scanlan
+from indicial.identify import compare_groups, fit_indicial
+
+from .conftest import ntnu_series
+
+RHO = 1.25  # kg/m^3, issue 11
+#: issue 11's heavy section (B = 31 m): flutter at U/(fB) = 11-24, inside the data
+HEAVY = Section(m=90960.0, I=9.88e6, f_heave=0.1, f_torsion=0.278, zeta_heave=0.003,
+                zeta_torsion=0.003, B=31.0)
+U_RANGE = (80.0, 400.0)  # m/s, issue 11
+
+
+def series(shared_data, campaign, height, block):
+    V, values, _ = ntnu_series(shared_data, campaign, height, block)
+    return to_scanlan(V, values, "ntnu", source=f"Langenuen {campaign} {height} mm {block}")
+
+
+@pytest.mark.parametrize(
+    "campaign, height, block",
+    [
+        # one group misses p-k on the data by 27 % here (measured, benchmark): the
+        # tallest girder, flutter at the bottom of the data
+        ("LN20", 7000, 1),
+        # the derivatives alone, two groups: 7.4 % off (measured, benchmark)
+        ("LN22", 4000, 1),
+    ],
+)
+def test_two_groups_fitted_for_the_section_reproduce_pk_on_the_data(
+        shared_data, campaign, height, block):
+    """Issue 11's target with two groups: the onset within 5 % of p-k on the measured
+    derivatives, on the same branch and frequency (the check passes). Measured
+    (benchmark, all 28 series with a p-k onset): worst 4.3 %; here -3.5 % and +1.4 %."""
+    fd = series(shared_data, campaign, height, block)
+    fit = fit_indicial(fd, 2, section=HEAVY, rho=RHO, U_range=U_RANGE)
+    ref = eigen_flutter(HEAVY, fd, RHO, U_min=U_RANGE[0], U_max=U_RANGE[1])
+    assert ref.found and fit.reference.U == pytest.approx(ref.U, rel=1e-9)
+    assert fit.physical, fit.onset_flags
+    assert fit.onset.kind == "flutter" and fit.onset.branch == ref.branch
+    assert abs(fit.onset.U / ref.U - 1) < 0.05
+    assert fit.onset.f == pytest.approx(ref.f, rel=0.05)
+    assert fit.converged
+
+
+def test_compare_groups_recommends_two_groups_for_the_tallest_girder(shared_data):
+    """LN20, 7000 mm, first block: one group is far off p-k on the data (measured
+    -27 %), two groups are not (-3.5 %); neither is flagged, neither is within the
+    default 2 %, so the rule takes the closest, and says so."""
+    fd = series(shared_data, "LN20", 7000, 1)
+    cmp = compare_groups(fd, HEAVY, RHO, groups=(1, 2), U_range=U_RANGE)
+    one, two = cmp.choices
+    assert abs(one.onset_error) > 0.15 and abs(two.onset_error) < 0.05
+    assert cmp.recommended is two
+    assert "closest" in cmp.rule and "recommended" in cmp.table()
