@@ -12,7 +12,9 @@ It checks what issue 13 asks to show:
    out of range; runs too large for memory): every one ends with exit status 2 and
    one line ``indicial <command>: error: ...`` on stderr, no traceback, nothing
    written. Valid but implausible input (an air density of 1250) runs, with one line
-   ``warning``.
+   ``warning``. Extreme but valid input (``f_torsion = 1e200``, ``rho = 1e30``, a decay
+   rate of 1e11, a double root) ends in a result or one error line, never a traceback,
+   and a result that claims an onset gives its wind speed.
 2. **Kills at random moments** of ``indicial reproduce`` and ``indicial simulate``
    (SIGTERM, SIGINT or SIGKILL, at a random time within the run): afterwards no
    temporary file is left, and the output folder holds either the earlier result or
@@ -204,6 +206,57 @@ def check_bad_input(work: Path, failures: list[str]) -> int:
     return len(runs) + 1
 
 
+def _extreme_variants() -> dict[str, list[str]]:
+    """Valid but extreme input: must end in a result or one error line, never a
+    traceback; a result must not be NaN where it claims an onset."""
+    return {
+        "f_torsion = 1e200": GOOD.replace("f_torsion = 8.30", "f_torsion = 1e200"),
+        "m = 1e-300": GOOD.replace("m = 3.81", "m = 1e-300"),
+        "B = 1e6": GOOD.replace("B = 0.375", "B = 1e6"),
+        "rho = 1e30": GOOD.replace("rho = 1.25", "rho = 1e30"),
+        "decay b = 1e11": GOOD.replace("[[0.9711, 2.146]]", "[[0.9711, 1e11]]"),
+        "double root (f_heave = f_torsion)": GOOD.replace("f_heave = 5.87", "f_heave = 8.30"),
+    }
+
+
+def check_extreme(work: Path, failures: list[str]) -> int:
+    """Extreme values through ``flutter`` and ``simulate``: no traceback, no NaN onset."""
+    n = 0
+    for name, text in _extreme_variants().items():
+        path = work / f"extreme-{n}.toml"
+        path.write_text(text)
+        for argv in (["flutter", path, "--json", "--n-grid", "60"],
+                     ["simulate", path, "--json"]):
+            n += 1
+            out = _run([*argv, "--out", work / f"o-extreme-{n}"], work)
+            what = f"extreme: {name} ({argv[0]})"
+            problems = []
+            if "Traceback" in out.stderr:
+                tb = out.stderr[out.stderr.index("Traceback"):].strip().splitlines()
+                problems.append("traceback: " + " | ".join(tb[-3:]))
+            if out.returncode not in (0, 2):
+                problems.append(f"status {out.returncode}")
+            if out.returncode == 0:
+                try:
+                    data = json.loads(out.stdout)
+                except ValueError:
+                    data = {}
+                    problems.append("no JSON on stdout")
+                for r in data.get("results", []):
+                    if r.get("found") and r.get("U") is None:
+                        problems.append(f"{r.get('method')}: found with U = NaN")
+                if argv[0] == "simulate" and data.get("max_abs", {}).get("y") is None:
+                    problems.append("response is NaN")
+            if problems:
+                failures.append(f"{what}: {'; '.join(problems)}")
+            else:
+                last = (out.stderr.strip().splitlines() or [""])[-1]
+                summary = (f"error: {last.split('error: ', 1)[-1]}" if out.returncode == 2
+                           else "ran")
+                print(f"  ok  {what}: {summary[:100]}")
+    return n
+
+
 def _manifest_consistent(folder: Path) -> str | None:
     """None if ``folder`` holds a whole result (or nothing); else what is wrong."""
     if not folder.exists():
@@ -287,6 +340,8 @@ def main(argv=None) -> int:
         if not args.kills_only:
             print("bad input through the command line:")
             n_bad = check_bad_input(work, failures)
+            print("extreme but valid input:")
+            n_bad += check_extreme(work, failures)
         print(f"kills at random moments (seed {args.seed}):")
         n_kill = check_kills(work, args.kills, rng, failures)
     finally:

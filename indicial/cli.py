@@ -175,6 +175,10 @@ def _main(argv: list[str], prog: str) -> int:
     except (UserError, ValueError, OSError) as err:  # OSError: unwritable --out, disk full
         print(f"{prog}: error: {_one_line(err)}", file=sys.stderr)
         return 2
+    except ArithmeticError as err:  # OverflowError of a value like f_torsion = 1e200
+        print(f"{prog}: error: the numbers overflow ({type(err).__name__}: {_one_line(err)}); "
+              f"check the magnitudes of the case's values", file=sys.stderr)
+        return 2
     except MemoryError:
         print(f"{prog}: error: out of memory; shorten the run (--t-end, --n-grid) or "
               f"thin it (--keep-every)", file=sys.stderr)

@@ -160,13 +160,68 @@ def add_flutter_arguments(parser: argparse.ArgumentParser) -> None:
                         help="wind speeds of the sweep (default: the case's, else 200)")
     parser.add_argument("--rho", type=_positive, default=None,
                         help="air density [kg/m^3] (default: the case's)")
-    _add_common(parser, "results (flutter.json, sweep.csv, flutter.png)")
+    parser.add_argument("--damping", type=_damping, default=None, metavar="ZETA",
+                        help="one structural damping ratio for every mode or DoF [-] "
+                             "(default: the case's)")
+    parser.add_argument("--modes", type=_modes, default=None, metavar="1,3,9",
+                        help="a subset of the dry modes (1-based, comma-separated; bridge "
+                             "cases and sections alike)")
+    _add_common(parser, "results (flutter.json, sweep.csv, flutter.png, mode.png)")
 
 
-def _model_derivatives(case, U_max: float):
+def _damping(text: str) -> float:
+    value = _positive(text) if text.strip() not in ("0", "0.0") else 0.0
+    if value >= 1.0:
+        raise argparse.ArgumentTypeError(
+            f"must be a damping ratio in [0, 1) (0.3 % is 0.003), got {text!r}")
+    return value
+
+
+def _modes(text: str) -> tuple[int, ...]:
+    try:
+        modes = tuple(int(t) for t in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be mode numbers separated by commas (e.g. 1,3,9), got {text!r}") from None
+    if not modes or min(modes) < 1 or len(set(modes)) != len(modes):
+        raise argparse.ArgumentTypeError(
+            f"must be distinct mode numbers >= 1 separated by commas, got {text!r}")
+    return modes
+
+
+def flutter_structure(case, damping=None, modes=None):
+    """The case's structure with ``--damping`` and ``--modes`` applied.
+
+    Raises
+    ------
+    UserError
+        If a mode number exceeds the structure's.
+    """
+    from .cli import UserError
+    from .structure import as_structure
+
+    st = case.section
+    if damping is None and modes is None:
+        return st
+    st = as_structure(st)
+    if modes is not None:
+        N = st.n_coordinates
+        if max(modes) > N:
+            raise UserError(f"--modes {','.join(map(str, modes))}: the case has modes 1..{N} "
+                            f"({', '.join(st.branches)})")
+        st = st.select([m - 1 for m in modes])
+    if damping is not None:
+        st = st.with_damping(damping)
+    return st
+
+
+def _model_derivatives(case, U_max: float, structure=None):
     """The model's own flutter derivatives, on a grid wide enough for a p-k search."""
-    s = case.section
-    hi = max(30.0, 2.0 * U_max / (min(s.f_heave, s.f_torsion) * s.B))
+    from .structure import as_structure
+
+    st = as_structure(case.section if structure is None else structure)
+    f_min = float(np.min(np.abs(st.still_air()[0].imag))) / (2 * np.pi)
+    hi = max(30.0, 2.0 * U_max / (f_min * st.B))
     return case.model.derivatives(np.linspace(0.2, hi, 800))
 
 
@@ -185,25 +240,34 @@ RESPONSE_COLUMNS = (("t", "s"), ("y", "m"), ("alpha", "rad"), ("ydot", "m/s"),
 
 
 def _result_dict(r) -> dict:
-    return {
+    d = {
         "method": r.method, "found": r.found, "U": _finite(r.U), "f": _finite(r.f),
         "U_red": _finite(r.U_red), "kind": r.kind, "branch": r.branch,
         "heave_torsion_ratio": _finite(r.heave_torsion_ratio), "phase": _finite(r.phase),
         "U_range": list(r.U_range), "message": r.message,
     }
+    if r.participation is not None:
+        d["participation"] = {b: float(p) for b, p in zip(r.sweep.branches, r.participation)}
+    return d
 
 
 def _sweep_csv(results) -> str:
+    """One row per method and wind speed; one column per branch and quantity."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["method", "U [m/s]", "f_heave [Hz]", "damping_heave [-]", "f_torsion [Hz]",
-                "damping_torsion [-]"])
+    branches = results[0].sweep.branches if results else ()
+    head = ["method", "U [m/s]"]
+    for b in branches:
+        key = b.replace(" ", "")
+        head += [f"f_{key} [Hz]", f"damping_{key} [-]"]
+    w.writerow(head)
     for r in results:
         sw = r.sweep
         for n in range(sw.U.size):
-            w.writerow([r.method, repr(float(sw.U[n])), repr(float(sw.frequency[0, n])),
-                        repr(float(sw.damping[0, n])), repr(float(sw.frequency[1, n])),
-                        repr(float(sw.damping[1, n]))])
+            row = [r.method, repr(float(sw.U[n]))]
+            for i in range(len(branches)):
+                row += [repr(float(sw.frequency[i, n])), repr(float(sw.damping[i, n]))]
+            w.writerow(row)
     return buf.getvalue()
 
 
@@ -224,7 +288,8 @@ def flutter_method(case, method: str | None = None) -> str:
     )
     if method not in FLUTTER_METHODS:
         raise UserError(f"method must be one of {', '.join(FLUTTER_METHODS)}; got {method!r}")
-    if method in ("state-space", "both") and case.model is None:
+    fittable = case.bridge is not None and case.bridge.measured_range is not None
+    if method in ("state-space", "both") and case.model is None and not fittable:
         raise UserError(f"{where}: has no [model] table; the state-space method needs an "
                         f"indicial model (use --method p-k with [derivatives])")
     if method == "p-k" and case.model is None and case.derivatives is None:
@@ -232,9 +297,19 @@ def flutter_method(case, method: str | None = None) -> str:
     return method
 
 
+#: lag rates of the rational model fitted for the state space of a bridge case that
+#: has measured derivatives only
+FIT_LAGS = 2
+
+
 def flutter_case(case, method: str | None = None, U_max: float | None = None,
-                 n_grid: int | None = None, rho: float | None = None, progress=None):
+                 n_grid: int | None = None, rho: float | None = None, progress=None,
+                 damping: float | None = None, modes=None):
     """Flutter onset(s) of a case, by the state-space model, p-k, or both.
+
+    A bridge case with measured derivatives and no load model gets one for the state
+    space by :func:`indicial.rational.fit_rational` (``FIT_LAGS`` shared lag rates on
+    the measured range).
 
     Parameters
     ----------
@@ -251,6 +326,10 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
         Air density [kg/m^3]; default the case's.
     progress : callable, optional
         Called with a short message before each analysis.
+    damping : float, optional
+        One structural damping ratio for every mode or DoF.
+    modes : sequence of int, optional
+        A subset of the dry modes (1-based).
 
     Returns
     -------
@@ -268,24 +347,36 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
     method = flutter_method(case, method)
 
     rho = case.rho if rho is None else rho
-    U_max = U_max or case.flutter.get("U_max") or _default_U_max(case.section)
+    st = flutter_structure(case, damping, modes)
+    U_max = U_max or case.flutter.get("U_max") or _default_U_max(st)
     n_from = "--n-grid" if n_grid else f"{where}: flutter.n_grid"
-    n_grid = n_grid or case.flutter.get("n_grid") or 200
+    n_grid = n_grid or case.flutter.get("n_grid") or (100 if case.bridge else 200)
     check_flutter(n_grid, name=n_from)
     say = progress or (lambda message: None)
     results = []
     if method in ("state-space", "both"):
+        model = case.model
+        if model is None:
+            from .rational import fit_rational
+
+            lo, hi = case.bridge.measured_range
+            fit = fit_rational(case.derivatives, FIT_LAGS, U_red_range=(lo, hi))
+            model = fit.model
+            say(f"fitted a rational load model to the derivatives ({FIT_LAGS} lag rates, "
+                f"U_red {lo:g}-{hi:g}, worst misfit {100 * max(fit.residual.values()):.1f} %)")
         say(f"state-space eigenvalues on {n_grid} wind speeds up to {U_max:g} m/s")
-        results.append(flutter_onset(case.section, case.model, rho, U_max, n_grid=n_grid))
+        results.append(flutter_onset(st, model, rho, U_max, n_grid=n_grid))
     if method in ("p-k", "both"):
         if case.derivatives is not None:
             fd, what = case.derivatives, "the case's flutter derivatives"
         else:
-            fd, what = _model_derivatives(case, U_max), "the model's flutter derivatives"
+            fd, what = _model_derivatives(case, U_max, st), "the model's flutter derivatives"
         say(f"p-k iteration with {what}")
-        s = case.section
-        U_data = fd.U_red_range[1] * s.B * min(s.f_heave, s.f_torsion)
-        results.append(eigen_flutter(s, fd, rho, U_max=min(U_max, U_data),
+        from .structure import as_structure
+
+        f_min = float(np.min(np.abs(as_structure(st).still_air()[0].imag))) / (2 * np.pi)
+        U_data = fd.U_red_range[1] * st.B * f_min
+        results.append(eigen_flutter(st, fd, rho, U_max=min(U_max, U_data),
                                      n_grid=max(n_grid // 2, 3)))
     return results
 
@@ -303,27 +394,45 @@ def run_flutter(args: argparse.Namespace) -> int:
     if args.n_grid is not None:
         check_flutter(args.n_grid, name="--n-grid")
     flutter_method(case, args.method)  # a case that cannot run fails before --out is made
+    flutter_structure(case, args.damping, args.modes)
     out = _out(args, case, "flutter")
     t0 = time.perf_counter()
     results = flutter_case(case, args.method, args.U_max, args.n_grid, args.rho,
-                           progress=lambda m: _progress("flutter", m))
+                           progress=lambda m: _progress("flutter", m),
+                           damping=args.damping, modes=args.modes)
     _progress("flutter", f"done in {time.perf_counter() - t0:.1f} s; drawing")
-    fig, axes = _figure(2, 1, (6.5, 6.0), sharex=True)
+    many = len(results[0].sweep.branches) > 10 if results else False
+    fig, axes = _figure(2, 1, (9.5, 7.0) if many else (6.5, 6.0), sharex=True)
     styles = ("-", "--")
-    for r, style in zip(results, styles):
-        plot_flutter(r, axes[:, 0], linestyle=style)
+    for k, (r, style) in enumerate(zip(results, styles)):
+        # a bridge: one legend of the branches (the first method's); the styles say which
+        plot_flutter(r, axes[:, 0], linestyle=style, legend=not (many and k))
     focus_damping(axes[1, 0], results)
-    axes[0, 0].set_title(f"{case.name}: {case.description}" if case.description else case.name,
-                         fontsize="small")
+    title = f"{case.name}: {case.description}" if case.description else case.name
+    if many and len(results) == 2:
+        title += f"\nsolid: {results[0].method}, dashed: {results[1].method}"
+    axes[0, 0].set_title(title, fontsize="small")
     batch = _files.Batch()
     files = [
         batch.figure(fig, out / "flutter.png", dpi=120),
         batch.text(out / "sweep.csv", _sweep_csv(results)),
     ]
+    found = [r for r in results if r.found and r.mode is not None]
+    st = flutter_structure(case, args.damping, args.modes)
+    if found and getattr(st, "n_nodes", 1) > 1:  # a bridge: the critical mode along the span
+        from .plotting import plot_mode_shape
+
+        fig_m, axes_m = _figure(2, 1, (7.0, 5.0), sharex=True)
+        plot_mode_shape(st, found[0], axes_m[:, 0])
+        files.append(batch.figure(fig_m, out / "mode.png", dpi=120))
     data = {
         "case": case.name, "file": str(case.path), "rho": args.rho or case.rho,
         "results": [_result_dict(r) for r in results], "units": RESULT_UNITS,
     }
+    if args.damping is not None:
+        data["damping"] = args.damping
+    if args.modes is not None:
+        data["modes"] = list(args.modes)
     files += [out / "flutter.json", out / _files.MANIFEST]
     data["files"] = [str(f) for f in files]
     batch.json(out / "flutter.json", data)
@@ -332,10 +441,18 @@ def run_flutter(args: argparse.Namespace) -> int:
     for r in results:
         searched = f"(searched U = {r.U_range[0]:.4g} to {r.U_range[1]:.4g} m/s)"
         if r.found:
-            lines.append(f"  {r.method:<12} {r.kind} of the {r.branch} branch at U = "
+            what = f"the {r.branch} branch" if r.branch else "a root no branch follows" \
+                if r.kind == "flutter" else "the structure"
+            lines.append(f"  {r.method:<12} {r.kind} of {what} at U = "
                          f"{r.U:.3f} m/s, f = {r.f:.3f} Hz, U/(fB) = {r.U_red:.3f} {searched}")
         else:
             lines.append(f"  {r.method:<12} {r.message} {searched}")
+    ss = [r for r in results if r.method == "state-space" and r.found]
+    pk = [r for r in results if r.method == "p-k" and r.found]
+    if ss and pk:
+        model = "the fitted model" if case.model is None else "the model"
+        lines.append(f"  state space of {model} vs p-k on the derivatives: "
+                     f"{100 * (ss[0].U / pk[0].U - 1):+.2f} % in U")
     lines.append(f"wrote {', '.join(str(f) for f in files)}")
     _emit(args, data, lines)
     return 0
@@ -520,8 +637,10 @@ def run_simulate(args: argparse.Namespace) -> int:
                                  args.keep_every)
     rho = args.rho or case.rho
     if settings["method"] == "history" and settings["keep_every"] != 1:
-        raise UserError("--keep-every applies to the recursive solver only, not to "
-                        "--method history")
+        source = "--keep-every" if args.keep_every is not None else \
+            f"{case.path}: simulate.keep_every"
+        raise UserError(f"{source} = {settings['keep_every']} applies to the recursive "
+                        f"solver only, not to the history method")
     from ._memory import check_simulate
 
     check_simulate(settings["t_end"], settings["dt"], settings["method"],
@@ -539,6 +658,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     r = simulate(case.section, case.model, settings["U"], rho, settings["t_end"],
                  settings["dt"], x0=settings["x0"], method=settings["method"], **keep)
     elapsed = time.perf_counter() - t0
+    _check_finite(r, case, settings)
     _progress("simulate", f"done in {elapsed:.2f} s; writing")
     modes = eigen_modes(case.section, case.model, settings["U"], rho)
     freqs = [f for f, _ in modes]
@@ -581,6 +701,21 @@ def run_simulate(args: argparse.Namespace) -> int:
     ]
     _emit(args, data, lines)
     return 0
+
+
+def _check_finite(r, case, settings) -> None:
+    """Refuse to write a response that is NaN or infinite somewhere (an overflow)."""
+    from .cli import UserError
+
+    bad = ~(np.isfinite(np.asarray(r.y, dtype=float))
+            & np.isfinite(np.asarray(r.alpha, dtype=float)))
+    if bad.any():
+        n = int(np.argmax(bad))
+        raise UserError(
+            f"{case.path}: the response at U = {settings['U']:g} m/s is not finite from "
+            f"t = {float(r.t[n]):.4g} s on (an overflow: the model is numerically unusable "
+            f"with these values); check the magnitudes of [section], rho and U"
+        )
 
 
 #: a PSD peak is reported only when one Welch segment spans at least this many periods

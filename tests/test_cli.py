@@ -330,7 +330,7 @@ def test_fit_summary_flags_a_model_the_data_do_not_identify(tmp_path, capsys):
     (["simulate", "streamlined", "--t-end", "1e5", "--method", "history"],
      "indicial simulate: error: --t-end = 100000 s at "),
     (["simulate", "streamlined", "--t-end", "3000", "--keep-every", "2", "--method", "history"],
-     "indicial simulate: error: --keep-every applies to the recursive solver only"),
+     "indicial simulate: error: --keep-every = 2 applies to the recursive solver only"),
     (["simulate", "streamlined", "--t-end", "1500", "--method", "history"],
      "indicial simulate: error: t_end / dt = 1.5e+06 steps of the full-history solver"),
     (["flutter", "streamlined", "--n-grid", "3e8"],
@@ -399,3 +399,32 @@ def test_implausible_rho_warns_once_in_one_line(tmp_path):
         "indicial flutter: warning: --rho = 1250 kg/m^3 is outside the plausible range"), \
         out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_an_overflow_is_one_line(monkeypatch, capsys):
+    """A value like f_torsion = 1e200 overflowed with a traceback (issue 13 item 5)."""
+    from indicial import commands
+    from indicial.cli import main
+
+    def overflow(args):
+        return 1e200 ** 2
+
+    monkeypatch.setattr(commands, "run_flutter", overflow)
+    assert main(["flutter", "streamlined"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("indicial flutter: error: the numbers overflow (OverflowError: ")
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_a_response_that_is_not_finite_is_not_written(tmp_path):
+    from types import SimpleNamespace
+
+    from indicial.cli import UserError
+    from indicial.commands import _check_finite
+
+    t = np.arange(5) * 0.1
+    r = SimpleNamespace(t=t, y=np.array([0, 1, np.inf, np.nan, 0]), alpha=np.zeros(5))
+    case = SimpleNamespace(path=tmp_path / "deck.toml")
+    with pytest.raises(UserError, match=r"deck.toml: the response at U = 10 m/s is not finite "
+                                        r"from t = 0.2 s on"):
+        _check_finite(r, case, {"U": 10.0})
