@@ -622,6 +622,9 @@ class BridgeCase:
         Published results of the source, for comparison (e.g. ``flutter_speed``).
     path : Path or None
         The case file read.
+    measured_range : (float, float) or None
+        The reduced velocities the measured derivatives cover (a padded table holds
+        more); ``None`` for formulas.
     """
 
     name: str
@@ -636,6 +639,7 @@ class BridgeCase:
     published: dict = field(default_factory=dict)
     description: str = ""
     path: Path | None = None
+    measured_range: tuple[float, float] | None = None
 
 
 def _case_folder():
@@ -937,6 +941,7 @@ def parse_bridge_case(text: str, path=None, **options) -> BridgeCase:
     ad = k.table(b, "bridge.aerodynamics")
     akind = k.string(ad, "bridge.aerodynamics", "kind", options=_AERO)
     load_model = None
+    measured = None
     if akind == "flat-plate":
         with_inertia = k.flag(ad, "bridge.aerodynamics", "pitch_inertia", False) \
             if pitch_inertia is None else bool(pitch_inertia)
@@ -951,6 +956,7 @@ def parse_bridge_case(text: str, path=None, **options) -> BridgeCase:
         if pad is not None and (not isinstance(pad, list) or len(pad) != 2):
             k.fail("bridge.aerodynamics.pad", f"must be [lo, hi], got {pad!r}")
         aero = read_polimi_derivatives(table, deck, th, pad=pad)
+        measured = read_polimi_derivatives(table, deck, th).U_red_range
     else:
         p = "bridge.aerodynamics"
         coeffs = {c: k.number(ad, p, c) for c in ("Cd", "dCd", "Cl", "dCl", "Cm", "dCm")}
@@ -962,4 +968,5 @@ def parse_bridge_case(text: str, path=None, **options) -> BridgeCase:
         name=name, structure=structure, aerodynamics=aero, rho=rho, damping=zeta,
         source=source, licence=licence, notes=tuple(notes), load_model=load_model,
         published=dict(published), description=description, path=path,
+        measured_range=measured,
     )

@@ -126,6 +126,11 @@ class Case:
         the file has ``[derivatives]``.
     flutter, simulate : dict
         Options of the ``[flutter]`` and ``[simulate]`` tables, checked.
+    bridge : BridgeCase or None
+        For a bridge case file (a ``[bridge]`` table, :mod:`indicial.bridges`): the
+        case as read, whose structure is ``section`` (a ``Section``, ``Section3`` or
+        ``ModalStructure``), whose measured or exact derivatives are ``derivatives``
+        and whose time-domain load model, if it has one, is ``model``.
     """
 
     path: Path | None
@@ -137,6 +142,7 @@ class Case:
     derivatives: Any = None
     flutter: dict = field(default_factory=dict)
     simulate: dict = field(default_factory=dict)
+    bridge: Any = None
 
 
 def _where(path) -> str:
@@ -501,6 +507,8 @@ def parse_case(text: str, path=None) -> Case:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         reader.fail(f"not valid TOML: {err}")
+    if "bridge" in data:
+        return _bridge_case(text, path)
     reader.unknown(data, "", TOP_KEYS)
     rho = reader.number(data, "", "rho", "air density [kg/m^3]")
     if rho <= 0:
@@ -525,20 +533,40 @@ def parse_case(text: str, path=None) -> Case:
     )
 
 
+def _bridge_case(text: str, path) -> Case:
+    """A ``[bridge]`` case file (:func:`indicial.bridges.parse_bridge_case`) as a :class:`Case`."""
+    from .bridges import parse_bridge_case
+
+    bc = parse_bridge_case(text, path)
+    return Case(
+        path=Path(path) if path is not None else None, name=bc.name,
+        description=bc.description, rho=bc.rho, section=bc.structure, model=bc.load_model,
+        derivatives=bc.aerodynamics, bridge=bc,
+    )
+
+
 def shipped_cases() -> dict[str, Path]:
     """The example case files that ship with the package, by name.
+
+    The paper's decks (one TOML file each) and the bridge benchmarks (a folder each,
+    :func:`indicial.bridges.shipped_bridge_cases`).
 
     Examples
     --------
     >>> from indicial.cases import shipped_cases
-    >>> sorted(shipped_cases())
-    ['bluff-1', 'bluff-2', 'bluff-flat-plate', 'streamlined', 'streamlined-flat-plate']
+    >>> sorted(shipped_cases())  # doctest: +NORMALIZE_WHITESPACE
+    ['bluff-1', 'bluff-2', 'bluff-flat-plate', 'flutterbridge-1', 'flutterbridge-2',
+     'iabse-1.1a', 'iabse-1.1c', 'iabse-2a', 'streamlined', 'streamlined-flat-plate']
     """
     from importlib.resources import files
 
+    from .bridges import shipped_bridge_cases
+
     folder = files("indicial") / "cases"
-    return {Path(str(p)).stem: Path(str(p)) for p in folder.iterdir()
-            if str(p).endswith(".toml")}
+    found = {Path(str(p)).stem: Path(str(p)) for p in folder.iterdir()
+             if str(p).endswith(".toml")}
+    found.update(shipped_bridge_cases())
+    return found
 
 
 def resolve(case) -> Path:

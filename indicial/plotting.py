@@ -98,7 +98,7 @@ def plot_sweep(sweep, axes=None, *, label: str | None = None, linestyle: str = "
     ax_d.set_ylabel("damping ratio [%]" if damping_percent else "damping ratio [-]")
     ax_d.set_xlabel("wind speed U [m/s]")
     if legend:
-        ax_f.legend(fontsize="small", ncol=2 if many else 1)
+        _legend(ax_f, many)
     for ax in (ax_f, ax_d):
         ax.grid(True, alpha=0.3)
     return np.array([ax_f, ax_d], dtype=object)
@@ -143,8 +143,16 @@ def plot_flutter(result, axes=None, *, label: str | None = None, linestyle: str 
                   label=f"{label}: onset {result.U:.2f} m/s, {result.f:.2f} Hz")
         ax_d.plot([result.U], [0.0], marker="o", color=colour, linestyle="none")
         if legend:
-            ax_f.legend(fontsize="small")
+            _legend(ax_f, len(result.sweep.branches) > 10)
     return axes
+
+
+def _legend(ax, many: bool):
+    """A legend inside the axes, or beside them for the many branches of a bridge."""
+    if many:
+        ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    else:
+        ax.legend(fontsize="small")
 
 
 def focus_damping(ax, results, *, damping_percent: bool = True, margin: float = 0.2) -> bool:

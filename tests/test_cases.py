@@ -73,9 +73,14 @@ def test_flat_plate_cases(name, section):
 
 
 def test_every_shipped_case_reads():
-    assert len(shipped_cases()) == 5
+    """The paper's five decks and the five bridge benchmarks (issue 9 item 4)."""
+    assert len(shipped_cases()) == 10
     for path in shipped_cases().values():
-        assert read_case(path).section is not None
+        case = read_case(path)
+        assert case.section is not None
+        assert case.model is not None or case.derivatives is not None
+    bridge = read_case("iabse-2a")
+    assert bridge.bridge is not None and bridge.section.n_coordinates == 12
 
 
 def test_round_trip_indicial_model_with_offsets():
