@@ -25,8 +25,14 @@ Two layers:
   from the best points of a screened grid, with the exact Jacobian of the projected
   residual.
 
-:func:`compare_groups` fits 1, 2, 3 groups side by side with the flutter onset each
-predicts (the paper's Table 10 story).
+Given a structure (``fit_indicial(..., section=, rho=)``) the fit serves its flutter
+onset: :func:`onset_sensitivity` differentiates the p-k onset with respect to each
+derivative, :func:`flutter_weights` turns that into weights around the flutter reduced
+velocity, and the fitted model's own state-space onset is checked against p-k on the
+data (``FitResult.onset_flags``), with its linearised uncertainty
+(``FitResult.onset_std``). :func:`compare_groups` fits 1, 2, 3 groups side by side
+with the flutter onset each predicts (the paper's Table 10 story) and recommends one
+by a stated rule, never a flagged one.
 
 References
 ----------

@@ -483,15 +483,16 @@ def test_separable_jacobian_matches_central_differences():
             assert np.abs(J - Jn).max() < 1e-6 * np.abs(Jn).max()
 
 
-@pytest.mark.parametrize("key", ["streamlined", "bluff-2"])
-def test_onset_sensitivity_matches_finite_differences(key):
+def test_onset_sensitivity_matches_finite_differences():
     """dU_crit/dX_j from the eigenvalue perturbation (onset_sensitivity) against central
     differences of eigen_flutter itself, each derivative shifted by +-1e-3 of its RMS
     at every reduced velocity (the same interpolation, so the shift is the same at
-    every reduced velocity); the p-k onsets at rtol 1e-10."""
+    every reduced velocity); the p-k onsets at rtol 1e-10. Tables 8-9 (the deck whose
+    onset depends most on the moment derivatives); the streamlined deck is the
+    doctest of onset_sensitivity."""
     from indicial.identify import onset_sensitivity
 
-    section, model = CASES[key]
+    section, model = CASES["bluff-2"]
     U = np.linspace(1.0, 20.0, 40)
     fd = model.derivatives(U)
     ref = eigen_flutter(section, fd, RHO, rtol=1e-10)
