@@ -628,6 +628,14 @@ def run_simulate(args: argparse.Namespace) -> int:
 
     started = time.time()
     case = _case("simulate", args.case, rho=args.rho)
+    from .section import Section
+
+    if not isinstance(case.section, Section):
+        raise UserError(
+            f"{case.path}: 'indicial simulate' runs 2-DoF sections; this case is a "
+            f"{type(case.section).__name__} ({case.section.n_coordinates if hasattr(case.section, 'n_coordinates') else 3} "
+            f"coordinates): use indicial.simulate(structure, model, U, rho, t_end, dt, x0) "
+            f"from Python")
     if case.model is None:
         hint = (" (for Theodorsen's flat plate add [model] type = \"thin_airfoil\")"
                 if case.derivatives is not None else "")

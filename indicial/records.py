@@ -137,8 +137,8 @@ def initial_state(x0, structure=None) -> np.ndarray:
         return np.zeros(2 * N)
     arr = _checks.finite_array("x0", x0)
     if arr.shape != (2 * N,):
-        names = ("y0", "alpha0") if st is None else tuple(f"{c}0" for c in st.coordinates)
-        listed = ", ".join(names + tuple(f"{n[:-1]}dot0" for n in names))
+        coords = ("y", "alpha") if st is None else st.coordinates
+        listed = ", ".join(tuple(f"{c}(0)" for c in coords) + tuple(f"{c}dot(0)" for c in coords))
         raise ValueError(f"x0 must have {2 * N} entries ({listed}), got shape {arr.shape}")
     return arr
 
