@@ -119,3 +119,22 @@ def test_flutterbridge_fd(name, published):
     assert r.kind == "flutter"
     # exact crossing slightly above the source's determinant test (0.15-0.6 m/s early)
     assert 0.0 <= r.U - published <= 1.0
+
+
+def test_iabse_2a_branches_start_by_shape_not_by_nearest_frequency(case_2a):
+    """BB3's H4* and A4* are not multiplied by v in the Polimi map, so held constant as
+    V -> 0 they leave a mass-like term: at 0.5 m/s the vertical roots sit about 2 %
+    below the dry frequencies. Modes 5 and 6 are 2 % apart, so the root nearest mode
+    5's dry frequency is mode 6's: nearest-frequency tracking would put both branches on
+    it. Followed by their shapes, each branch keeps its own root, 2 % below its own dry
+    frequency."""
+    c = case_2a
+    st = c.structure
+    f_dry = np.abs(st.still_air()[0].imag) / (2 * np.pi)
+    r = eigen_flutter(st, c.aerodynamics, c.rho, U_min=0.5, U_max=0.6, n_grid=3,
+                      extrapolate=True)
+    f5, f6 = r.sweep.frequency[4, 0], r.sweep.frequency[5, 0]
+    assert f5 / f_dry[4] == pytest.approx(0.979, abs=0.005)
+    assert f6 / f_dry[5] == pytest.approx(0.979, abs=0.005)
+    # the trap: mode 6's root is the one nearest mode 5's dry frequency
+    assert abs(f6 - f_dry[4]) < abs(f5 - f_dry[4])
