@@ -17,26 +17,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
-import time
 
 import numpy as np
+from bench_flutter import _median_time  # same folder: the one timing rule of the benchmarks
 
 from indicial import eigen_flutter, flutter_onset
 from indicial.bridges import read_bridge_case
 from indicial.rational import fit_rational
 from indicial.statespace import assemble
 from indicial.structure import ModalStructure
-
-
-def _median_time(fn, repeat: int):
-    result = fn()  # warm-up
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), result
 
 
 def repeated(st: ModalStructure, copies: int) -> ModalStructure:
