@@ -188,6 +188,7 @@ _JONES = ((0.165, 0.0455), (0.335, 0.3))
 APPROXIMATIONS = ("exact", "jones")
 #: Below this ``k`` the exact ``C(k)`` is 1 to double precision (and Hankel overflows).
 _K_TINY = 1e-300
+_K_HUGE = 1e12
 
 
 def theodorsen(k, approximation: str = "exact"):
@@ -247,9 +248,13 @@ def theodorsen(k, approximation: str = "exact"):
     out = np.ones(arr.shape, dtype=complex)
     # Below ~2e-305 scipy's Hankel functions overflow to NaN; C(k) - 1 = O(k log k) is
     # then far below double precision, so C = 1 exactly there.
-    pos = arr > _K_TINY
+    pos = (arr > _K_TINY) & (arr <= _K_HUGE)
     kp = arr[pos]
     h1 = hankel2(1, kp)
     h0 = hankel2(0, kp)
     out[pos] = h1 / (h1 + 1j * h0)
+    # Above ~1e16 they are NaN too; there C = 1/2 - i/(8k) to O(1/k^2), far below
+    # double precision (the Hankel asymptotics; 1.25e-9 off at k = 1e8 already).
+    big = arr > _K_HUGE
+    out[big] = 0.5 - 1j / (8.0 * arr[big])
     return complex(out[()]) if out.ndim == 0 else out

@@ -42,7 +42,7 @@ import numpy as np
 
 from . import _checks, _threads
 from .records import Response, _check_section, check_forces, initial_state, time_grid
-from .statespace import assemble
+from .statespace import assemble, finite_A
 
 __all__ = ["Response", "check_forces", "concatenate", "discretise", "initial_state",
            "propagate", "propagate_outputs", "simulate", "stream", "time_grid"]
@@ -132,7 +132,7 @@ def discretise(structure, model, U: float, rho: float, dt: float,
     dt = _checks.positive("dt", dt)
     _checks.choice("hold", hold, HOLDS)
     asm = assemble(st, model, rho)
-    A, B = asm.A(U), asm.B
+    A, B = finite_A(asm, U), asm.B
     n, m = B.shape
     if hold == "zoh":
         M = np.zeros((n + m, n + m))
@@ -153,6 +153,11 @@ def discretise(structure, model, U: float, rho: float, dt: float,
         Phi = E[:n, :n]
         G0, G1 = E[:n, n:n + m], E[:n, n + m:]
         Gamma = np.hstack([G0 - G1, G1])
+    if not (np.isfinite(Phi).all() and np.isfinite(Gamma).all()):
+        raise ValueError(
+            f"exp(A dt) overflows at U = {U:g} m/s with dt = {dt:g} s: the response grows "
+            f"by more than 1e308 in one step (U far above the flutter onset, or dt too large)"
+        )
     return Discrete(Phi.copy(), Gamma.copy(), asm.C(U), asm.D.copy(), dt, hold,
                     st.coordinates, st.force_names)
 

@@ -107,6 +107,14 @@ class Section:
                 f"with x_alpha = {self.x_alpha!r}"
             )
         M = np.array([[self.m, S], [S, self.I]])
+        with np.errstate(over="ignore"):
+            k = np.array([self.m, self.I]) * (2 * np.pi * np.array([self.f_heave, self.f_torsion]))**2
+        for name, value, kk in (("f_heave", self.f_heave, k[0]), ("f_torsion", self.f_torsion, k[1])):
+            if not np.isfinite(kk):
+                raise ValueError(
+                    f"{name} = {value!r} Hz makes the stiffness overflow (m (2 pi f)^2 = inf); "
+                    f"a deck frequency is 0.01-50 Hz"
+                )
         C = np.diag([self.c_heave, self.c_torsion])
         K = np.diag([self.k_heave, self.k_torsion])
         for arr in (M, C, K):

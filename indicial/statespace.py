@@ -82,6 +82,19 @@ class Assembly:
         return self.C0 + U * self.C1 + (U * U) * self.C2
 
 
+def finite_A(asm: Assembly, U: float) -> np.ndarray:
+    """``asm.A(U)``, or a ``ValueError`` naming ``U`` when it overflows (a wind speed
+    far beyond any bridge's, ``U^2`` times the aerodynamic terms)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        A = asm.A(U)
+    if not np.isfinite(A).all():
+        raise ValueError(
+            f"U = {U:g} m/s makes the state matrix overflow (its aerodynamic terms grow as "
+            f"U^2); give a wind speed in the structure's range"
+        )
+    return A
+
+
 def assemble(structure, model, rho: float) -> Assembly:
     """Build the polynomial parts of the state-space model (no checks on ``U``).
 
@@ -250,8 +263,9 @@ def state_space(structure, model, U: float, rho: float):
     U = _checks.positive("U", U)
     _checks.plausible_as("U", "U", U)
     asm = assemble(structure, model, rho)
+    A = finite_A(asm, U)
     return control.ss(
-        asm.A(U), asm.B, asm.C(U), asm.D,
+        A, asm.B, asm.C(U), asm.D,
         states=list(asm.state_names),
         inputs=list(asm.input_names),
         outputs=list(asm.output_names),
