@@ -179,8 +179,8 @@ def test_no_nan_without_an_error():
             state_space(s, m, U=1e200, rho=RHO)
         with pytest.raises(ValueError, match="exp\\(A dt\\) overflows at U = 1e\\+06"):
             simulate(s, m, 1e6, RHO, 0.01, 1e-3, x0=(0.0, 0.01, 0.0, 0.0))
-    with pytest.raises(ValueError, match="f_torsion = 1e\\+200 Hz makes the stiffness overflow"):
-        Section(3.81, 0.037, 5.87, 1e200, 0.0018, 0.0028, 0.375)
+        with pytest.raises(ValueError, match="f_torsion = 1e\\+200 Hz makes the stiffness overflow"):
+            Section(3.81, 0.037, 5.87, 1e200, 0.0018, 0.0028, 0.375)
     # Theodorsen's C(k) -> 1/2 - i/(8k) for large k (Hankel asymptotics)
     c = theodorsen(1e20)
     assert c == pytest.approx(0.5 - 1j / 8e20, rel=1e-15)
