@@ -1284,12 +1284,15 @@ def _describe(onset) -> str:
 
 
 def _unstable_branches(reference) -> set:
-    """Branches with negative damping somewhere in the sweep of a p-k analysis that
-    found no onset (e.g. one already unstable at the lowest wind speed searched)."""
+    """Branches with negative damping somewhere in the searched range of a p-k
+    analysis that found no onset (e.g. one already unstable at the lowest wind speed
+    searched)."""
     sweep = getattr(reference, "sweep", None)
     if sweep is None:
         return set()
-    damping = np.asarray(sweep.damping, dtype=float)
+    lo, hi = reference.U_range
+    inside = (np.asarray(sweep.U) >= lo) & (np.asarray(sweep.U) <= hi)
+    damping = np.asarray(sweep.damping, dtype=float)[:, inside]
     return {name for name, d in zip(sweep.branches, damping)
             if np.isfinite(d).any() and np.nanmin(d) < 0}
 
