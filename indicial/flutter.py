@@ -267,22 +267,32 @@ def flutter_onset(
             f"within the physical range of the structure"
         )
 
+    from . import _continuation, _threads
+
+    if asm.n_states >= _continuation.MIN_STATES:
+        # large systems: the structural eigenpairs followed in U, checked against the
+        # dense eigenvalues at the onset (None: fall back to the dense sweep below)
+        found = _continuation.onset(st, asm, U_max, n_grid, rtol, track)
+        if found is not None:
+            return found
     U = np.linspace(U_max / n_grid, U_max, n_grid)
     A0, A1, A2 = asm.A0, asm.A1, asm.A2
     eigvals = np.linalg.eigvals
     stack = A0 + U[:, None, None] * A1 + (U * U)[:, None, None] * A2
-    if track:
-        lams, vecs = np.linalg.eig(stack)
-        sweep, tracks = _track_state_space(st, U, lams, vecs)
-    else:
-        lams = eigvals(stack)
-        sweep = FlutterSweep(U=U, frequency=np.full((st.n_coordinates, U.size), np.nan),
-                             damping=np.full((st.n_coordinates, U.size), np.nan),
-                             branches=st.branches)
+    with _threads.limited():
+        if track:
+            lams, vecs = np.linalg.eig(stack)
+            sweep, tracks = _track_state_space(st, U, lams, vecs)
+        else:
+            lams = eigvals(stack)
+            sweep = FlutterSweep(U=U, frequency=np.full((st.n_coordinates, U.size), np.nan),
+                                 damping=np.full((st.n_coordinates, U.size), np.nan),
+                                 branches=st.branches)
     growth = np.array([_growth(row) for row in lams])
 
     def g(u):
-        return _growth(eigvals(asm.A(u)))
+        with _threads.limited():
+            return _growth(eigvals(asm.A(u)))
 
     def nothing(message):
         return FlutterResult(False, None, None, None, None, None, None, None, None,

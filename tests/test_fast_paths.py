@@ -26,17 +26,19 @@ from indicial.structure import ModalStructure
 RHO = 1.25
 
 
-def bridge(n_modes: int) -> ModalStructure:
-    """Heave and torsion sine modes on a 1 km span: 4 states per mode with the model."""
-    x = np.linspace(0.0, 1000.0, 101)
+def bridge(n_modes: int, span: float = 10.0) -> ModalStructure:
+    """Heave and torsion sine modes with the streamlined section's properties (4 states
+    per mode with its model): the section's flutter, ``N / 2`` times over."""
+    sec = presets.STREAMLINED_SECTION
+    x = np.linspace(0.0, span, 101)
     shapes = np.zeros((n_modes, 3, x.size))
-    f = []
+    f, mass = [], []
     for j in range(n_modes):
         k = j // 2 + 1
-        shapes[j, 1 if j % 2 == 0 else 2] = np.sin(k * np.pi * x / 1000.0) * (1 if j % 2 == 0 else 0.1)
-        f.append((0.1 if j % 2 == 0 else 0.3) * k)
-    return ModalStructure.from_modes(x, shapes, f, 0.005, [1e7] * n_modes,
-                                     presets.STREAMLINED_SECTION.B)
+        shapes[j, 1 + j % 2] = np.sin(k * np.pi * x / span)
+        f.append((sec.f_heave if j % 2 == 0 else sec.f_torsion) * (1 + 0.15 * (k - 1)))
+        mass.append((sec.m if j % 2 == 0 else sec.I) * span / 2)
+    return ModalStructure.from_modes(x, shapes, f, 0.003, mass, sec.B)
 
 
 def rel(a, b) -> float:
@@ -169,3 +171,56 @@ def test_subnormal_tails_are_flushed_to_zero(modal):
     subnormal = (Y != 0) & (np.abs(Y) < tiny)
     assert subnormal.mean() < 0.02
     assert (Y[-100:] == 0).all() and (x_end == 0).all()
+
+
+# --------------------------------------------------------------------------- flutter onset
+
+
+@pytest.mark.parametrize("track", [True, False])
+def test_continued_onset_equals_the_dense_sweep(bridge_case, monkeypatch, track):
+    from indicial import _continuation, flutter_onset
+
+    st, _ = bridge_case
+    calls = []
+    real = _continuation.onset
+    monkeypatch.setattr(_continuation, "onset",
+                        lambda *a: calls.append(1) or real(*a))
+    fast = flutter_onset(st, presets.STREAMLINED_MODEL, RHO, track=track)
+    assert calls and fast.found  # the continuation answered (no fall-back)
+    monkeypatch.setattr(_continuation, "MIN_STATES", 10**9)
+    dense = flutter_onset(st, presets.STREAMLINED_MODEL, RHO, track=track)
+    assert fast.U == pytest.approx(dense.U, rel=1e-6)
+    assert fast.f == pytest.approx(dense.f, rel=1e-6)
+    assert fast.kind == dense.kind and fast.branch == dense.branch
+    assert np.allclose(fast.participation, dense.participation, atol=1e-6)
+    if track:  # the sweep: the followed branches on the grid, up to 1.5 times the onset
+        both = np.isfinite(fast.sweep.damping) & np.isfinite(dense.sweep.damping)
+        near = both & (fast.sweep.U[None, :] < fast.U)
+        assert near.sum() > 10
+        assert np.abs(fast.sweep.frequency - dense.sweep.frequency)[near].max() < 0.05
+
+
+def test_structured_eigenproblem_has_the_dense_eigenvalues(bridge_case):
+    from indicial._continuation import Structured
+    from indicial.statespace import assemble
+
+    st, _ = bridge_case
+    asm = assemble(st, presets.STREAMLINED_MODEL, RHO)
+    sp = Structured(asm)
+    assert sp.ok
+    lam = np.linalg.eigvals(asm.A(12.0))
+    parts = sp.parts(12.0)
+    rng = np.random.default_rng(0)
+    for target in lam[lam.imag > 1.0][:6]:
+        got = sp.newton(parts, target * (1 + 1e-4), rng.standard_normal(11) + 0j)
+        assert got is not None
+        assert abs(got[0] - target) < 1e-9 * abs(target)
+
+
+def test_a_failed_continuation_falls_back_to_the_dense_sweep(bridge_case, monkeypatch):
+    from indicial import _continuation, flutter_onset
+
+    st, _ = bridge_case
+    monkeypatch.setattr(_continuation, "onset", lambda *a: None)
+    r = flutter_onset(st, presets.STREAMLINED_MODEL, RHO, track=False)
+    assert r.found and r.U == pytest.approx(15.2726366, rel=1e-6)
