@@ -29,6 +29,7 @@ COMMANDS = {
     "simulate": ("indicial.commands", "time history of a case at one wind speed, to CSV and a plot"),
     "fit": ("indicial.commands", "fit an indicial model to flutter derivatives, written as a case file"),
     "bench": ("indicial.bench", "benchmark the paper's full-history solver against the recursive engine"),
+    "study": ("indicial.studies", "flutter onsets (or another analysis) over a parameter grid or Monte Carlo samples, on Dask"),
 }
 
 
