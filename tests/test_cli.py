@@ -365,40 +365,56 @@ def test_keep_every_fits_a_long_run(tmp_path, capsys):
     assert data["keep_every"] == 10 and data["n_samples"] == 4001
 
 
-def test_x0_option_and_a_warning_for_a_run_at_rest(tmp_path):
+def _main_showing_warnings(argv, capsys):
+    """main() in this process with warnings shown (pytest's filter makes them errors)."""
+    import warnings
+
+    from indicial.cli import main
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("default")
+        status = main([str(a) for a in argv])
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+def test_x0_option_and_a_warning_for_a_run_at_rest(tmp_path, capsys):
     """--x0 sets the initial state; a zero one gives a one-line warning (issue 13 item 11)."""
-    out = indicial("simulate", "streamlined", "--t-end", "1", "--x0", "0", "-0.02", "--json",
-                   "--out", tmp_path / "a")
-    assert out.returncode == 0, out.stderr
-    data = json.loads(out.stdout)
+    status, out, err = _main_showing_warnings(
+        ["simulate", "streamlined", "--t-end", "1", "--x0", "0", "-0.02", "--json", "--out",
+         tmp_path / "a"], capsys)
+    assert status == 0, err
+    data = json.loads(out)
     assert data["x0"] == [0.0, -0.02, 0.0, 0.0] and data["max_abs"]["alpha"] == 0.02
-    assert "warning" not in out.stderr
-    out = indicial("simulate", "streamlined", "--t-end", "1", "--x0", "0", "0", "--json",
-                   "--out", tmp_path / "b")
-    assert out.returncode == 0, out.stderr
-    warnings = [line for line in out.stderr.splitlines() if "warning" in line]
+    assert "warning" not in err
+    status, out, err = _main_showing_warnings(
+        ["simulate", "streamlined", "--t-end", "1", "--x0", "0", "0", "--json", "--out",
+         tmp_path / "b"], capsys)
+    assert status == 0, err
+    warnings = [line for line in err.splitlines() if "warning" in line]
     assert warnings == ["indicial simulate: warning: the initial state x0 is zero and there "
                         "are no external forces: the section stays at rest and every output "
                         "is zero (give an initial displacement)"]
 
 
 @pytest.mark.parametrize("name", ["streamlined-flat-plate", "bluff-flat-plate"])
-def test_flat_plate_cases_simulate(name, tmp_path):
+def test_flat_plate_cases_simulate(name, tmp_path, capsys):
     """Issue 13 item 10: `indicial simulate streamlined-flat-plate` failed."""
-    out = indicial("simulate", name, "--json", "--out", tmp_path / "o")
-    assert out.returncode == 0, out.stderr
-    data = json.loads(out.stdout)
+    from indicial.cli import main
+
+    assert main(["simulate", name, "--json", "--out", str(tmp_path / "o")]) == 0
+    data = json.loads(capsys.readouterr().out)
     assert data["max_abs"]["alpha"] > 0 and data["final_abs"]["alpha"] < 0.01  # decays
 
 
-def test_implausible_rho_warns_once_in_one_line(tmp_path):
-    out = indicial("flutter", "streamlined", "--rho", "1250", "--n-grid", "20", "--out",
-                   tmp_path / "o")
-    warnings = [line for line in out.stderr.splitlines() if ": warning:" in line]
+def test_implausible_rho_warns_once_in_one_line(tmp_path, capsys):
+    status, _, err = _main_showing_warnings(
+        ["flutter", "streamlined", "--rho", "1250", "--n-grid", "20", "--out", tmp_path / "o"],
+        capsys)
+    warnings = [line for line in err.splitlines() if ": warning:" in line]
     assert len(warnings) == 1 and warnings[0].startswith(
-        "indicial flutter: warning: --rho = 1250 kg/m^3 is outside the plausible range"), \
-        out.stderr
-    assert "Traceback" not in out.stderr
+        "indicial flutter: warning: --rho = 1250 kg/m^3 is outside the plausible range"), err
+    assert status in (0, 2) and "Traceback" not in err
 
 
 def test_an_overflow_is_one_line(monkeypatch, capsys):
