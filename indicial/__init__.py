@@ -52,7 +52,8 @@ _EXPORTS = {
     "RationalFit": "rational",
     "fit_load_model": "identify",
     "compare_groups": "identify",
-    "FitResult": "identify", "onset_sensitivity": "identify", "flutter_weights": "identify",
+    "FitResult": "identify", "fit_general": "identify",
+    "onset_sensitivity": "identify", "flutter_weights": "identify",
     "read_case": "cases", "write_case": "cases",
     "PlausibilityWarning": "_checks",
 }

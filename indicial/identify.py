@@ -704,10 +704,9 @@ class _Separable:
     def columns(self, theta):
         """``A(theta)`` (4n, q) and ``dA/dtheta_j`` (its varying columns, (4n, g))."""
         b = np.exp(np.asarray(theta, dtype=float))
-        owner = np.array(self.owner)
         V, D = [self.fixed], []
         for f in self.fs:
-            sel = owner == f
+            sel = np.array([o == f for o in self.owner], dtype=bool)
             if sel.any():
                 V.append(self._columns(f, b[sel]))
                 D.append(self._columns(f, b[sel], derivative=True))
@@ -1181,7 +1180,7 @@ def fit_indicial(
                     f"onset ({reference.message})")
 
         def accept(model):
-            return _check_onset(section, rho, model, reference, U_max)
+            return _check_onset(section, rho, model, reference, U_max, data_fd)
 
     if b_bounds is None:
         b_lo, b_hi = k_min / _B_BELOW, 100.0 * k_max
@@ -1245,14 +1244,38 @@ def _check_structure(section, rho, U_range):
     return lo, hi
 
 
-def _check_onset(section, rho, model, reference, U_max):
-    """The model's state-space onset and why it disagrees with p-k on the data."""
+def _quasi_steady_divergence(section, rho, data) -> float | None:
+    """Torsional divergence speed ``sqrt(2 k_alpha / (rho B^2 CM'))`` [m/s] of the data's
+    quasi-steady moment slope (``CM_from_A3`` of :func:`quasi_steady_slopes`: the
+    static moment is ``q B^2 CM' alpha``, the heave velocity does not enter), or
+    ``None`` when that slope is not positive (no divergence)."""
+    from .conventions import quasi_steady_slopes
+
+    CM = quasi_steady_slopes(data).CM_from_A3
+    if not np.isfinite(CM) or CM <= 0:
+        return None
+    return float(np.sqrt(2.0 * section.stiffness_matrix[1, 1] / (rho * section.B**2 * CM)))
+
+
+def _check_onset(section, rho, model, reference, U_max, data=None):
+    """The model's state-space onset and why it disagrees with p-k on the data.
+
+    p-k on tabulated derivatives cannot see a static divergence (it needs ``U_red ->
+    inf``): a model divergence within 10 % of the data's quasi-steady divergence speed
+    (:func:`_quasi_steady_divergence`, when ``data`` are given) is the data's, not
+    flagged, whatever p-k found above it.
+    """
     from .flutter import flutter_onset
 
     onset = flutter_onset(section, model, rho, U_max=U_max)
     ref, flags = reference, []
     lo, hi = ref.U_range
     what = _describe(onset) if onset.found else ""
+    if onset.found and onset.kind == "divergence" and data is not None:
+        U_qs = _quasi_steady_divergence(section, rho, data)
+        if U_qs is not None and abs(onset.U / U_qs - 1.0) <= _FREQUENCY_TOLERANCE:
+            if not (ref.found and ref.U < onset.U):
+                return onset, ()
     if ref.found:
         said = f"p-k on the data: {_describe(ref)}"
         if not onset.found:
@@ -1337,6 +1360,428 @@ def _onset_std(layout, fit, sensitivity, U_red, w):
     g = np.array([sensitivity.absolute[k] for k in NAMES]) @ dX
     return float(np.sqrt(max(g @ cov @ g, 0.0)))
 
+# ------------------------------------------------ the general load model, separably
+
+_FORCES_2D = ("lift", "moment")
+_INPUTS_2D = ("heave_velocity", "torsion", "torsion_velocity")
+
+
+def _pair(name, value) -> tuple[str, str]:
+    try:
+        force, inp = value
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a pair (force, input), got {value!r}") from None
+    if force not in _FORCES_2D or inp not in _INPUTS_2D:
+        raise ValueError(
+            f"{name} = {value!r}: force must be one of {', '.join(_FORCES_2D)} and input one "
+            f"of {', '.join(_INPUTS_2D)} (the two-force, three-input model of "
+            f"indicial.LoadModel that eight flutter derivatives determine)"
+        )
+    return str(force), str(inp)
+
+
+class _GeneralSeparable(_Separable):
+    """One force of a general :class:`~indicial.LoadModel` by variable projection.
+
+    Every coefficient of the model enters the derivatives through a complex gain ``T``
+    on one (force, input) pair: 1 for a term's slope and a memoryless coefficient,
+    ``i k`` for a rate coefficient, ``-i k / (b + i k)`` for ``slope * a_i`` of a group
+    (``Phi = 1 - sum a_i exp(-b_i s)``). The derivatives are real-linear in ``(Re T,
+    Im T)``: ``X = alpha Re T + beta Im T`` per derivative and point, with ``alpha``
+    the derivatives of a unit memoryless coefficient and ``beta k`` those of a unit
+    rate coefficient, both computed by :meth:`LoadModel.derivative_values` (exact:
+    the model is linear in its coefficients). The search and its Jacobian are those of
+    :class:`_Separable`.
+    """
+
+    def __init__(self, force, spec, data, factor, U_red):
+        from .loads import LoadModel
+
+        self.force = force
+        rows = slice(0, 4) if force == "lift" else slice(4, 8)
+        U_red = np.asarray(U_red, dtype=float)
+        self.ik = 1j * np.pi / U_red
+        self.n = U_red.size
+        self.fac = factor[rows]
+        self.extra = 0
+        h = _FORCES_2D.index(force)
+        self.maps = {}
+        for (f, inp) in spec.pairs(force):
+            unit = np.zeros((2, 3))
+            unit[h, _INPUTS_2D.index(inp)] = 1.0
+            alpha = LoadModel(direct=unit).derivative_values(U_red)[rows]
+            beta = LoadModel(rate=unit).derivative_values(U_red)[rows] / self.ik.imag
+            self.maps[(f, inp)] = (alpha, beta)
+        self.linear = spec.linear(force)  # [(kind, pair)] of the theta-free columns
+        fixed = [self._map(pair, np.ones(self.n) if kind != "rate" else self.ik)
+                 for kind, pair in self.linear]
+        self.fixed = np.column_stack(fixed) if fixed else np.zeros((4 * self.n, 0))
+        self.y = (self.fac * data[rows]).ravel()
+        self.owner = spec.owner(force)  # the pair of each decay rate
+        self.fs = list(dict.fromkeys(self.owner))
+        self.fitted_slope = True
+        self.q = self.fixed.shape[1] + len(self.owner)
+        self._cache = (None, None)
+
+    def _map(self, pair, T):
+        alpha, beta = self.maps[pair]
+        return (self.fac * (alpha * T.real + beta * T.imag)).ravel()
+
+    def _columns(self, f, b, derivative=False):
+        b = np.asarray(b, dtype=float)[:, None]
+        ik = self.ik[None, :]
+        T = b * ik / (b + ik) ** 2 if derivative else -ik / (b + ik)
+        alpha, beta = self.maps[f]
+        cols = alpha[None] * T.real[:, None, :] + beta[None] * T.imag[:, None, :]
+        cols = self.fac[None] * cols
+        return cols.reshape(b.shape[0], -1).T
+
+
+class _GeneralSpec:
+    """Which coefficients of a general load model are fitted, and their names."""
+
+    def __init__(self, terms, direct, rate):
+        if not isinstance(terms, Mapping) or not terms:
+            raise ValueError(
+                f"terms must be a non-empty mapping (force, input) -> number of groups, "
+                f"e.g. {{('lift', 'torsion'): 2}}, got {terms!r}"
+            )
+        self.terms = {}
+        for key, g in terms.items():
+            pair = _pair("terms key", key)
+            if isinstance(g, bool) or not isinstance(g, (int, np.integer)) or g < 0:
+                raise ValueError(f"terms[{key!r}] must be an integer >= 0 (groups), got {g!r}")
+            self.terms[pair] = int(g)
+        self.direct = [_pair("direct entry", d) for d in direct]
+        self.rate = [_pair("rate entry", r) for r in rate]
+        for pair in self.direct:
+            if pair in self.terms:
+                raise ValueError(
+                    f"direct entry {pair!r} duplicates the slope of the term on the same "
+                    f"force and input (both are a memoryless gain): fit one of them"
+                )
+        for label, entries in (("direct", self.direct), ("rate", self.rate)):
+            if len(set(entries)) != len(entries):
+                raise ValueError(f"{label} lists a (force, input) pair twice: {entries!r}")
+
+    def pairs(self, force):
+        return sorted({p for p in list(self.terms) + self.direct + self.rate if p[0] == force})
+
+    def linear(self, force):
+        return ([("slope", p) for p in self.terms if p[0] == force]
+                + [("direct", p) for p in self.direct if p[0] == force]
+                + [("rate", p) for p in self.rate if p[0] == force])
+
+    def owner(self, force):
+        return [p for p in self.terms if p[0] == force for _ in range(self.terms[p])]
+
+    def names(self, force):
+        """Names of the linear coefficients, then of the decay rates, of one force."""
+        lin = []
+        for kind, (f, inp) in self.linear(force):
+            lin.append(f"{f}.{inp}.slope" if kind == "slope" else f"{kind}.{f}.{inp}")
+        groups, counts = [], {}
+        for f, inp in self.owner(force):
+            counts[(f, inp)] = counts.get((f, inp), 0) + 1
+            groups.append(f"{f}.{inp}.b{counts[(f, inp)]}")
+        return lin, groups
+
+
+def fit_general(
+    derivatives: FlutterDerivatives,
+    terms: Mapping,
+    direct: Sequence = (),
+    rate: Sequence = (),
+    weights=None,
+    seed: int = 0,
+    *,
+    n_starts: int = 4,
+    b_bounds: tuple[float, float] | None = None,
+    max_nfev: int | None = None,
+    section=None,
+    rho: float | None = None,
+    U_range: tuple[float, float] | None = None,
+    flutter_weighting: bool = True,
+) -> FitResult:
+    """Identify a general :class:`~indicial.LoadModel` from flutter derivatives.
+
+    The model's terms (a slope and ``Phi = 1 - sum a_i exp(-b_i s)`` on one force and
+    input), memoryless (``direct``) and rate (``rate``, added-mass) coefficients are
+    fitted to all eight derivatives by the separable least squares of
+    :func:`fit_indicial` (every coefficient but the decay rates is linear and
+    eliminated; ``log b_i`` from a screened grid, exact Jacobian), with the same
+    scaling, weights, bounds, flutter weighting and check. The paper's model is
+    ``terms = {("lift", "heave_velocity"): g, ("lift", "torsion"): g, ("moment",
+    "heave_velocity"): g, ("moment", "torsion"): g}`` with one slope per term (the
+    paper ties the two of each force together: :func:`fit_indicial`).
+
+    Parameters
+    ----------
+    derivatives : FlutterDerivatives
+        Scanlan & Tomko's convention.
+    terms : mapping of (force, input) to int
+        Exponential groups of each term; forces ``"lift"``, ``"moment"``, inputs
+        ``"heave_velocity"`` (``w = y'/U``), ``"torsion"`` (``alpha``),
+        ``"torsion_velocity"`` (``b alpha'/U``) as in :class:`~indicial.LoadModel`.
+        0 groups: a slope alone.
+    direct, rate : sequence of (force, input), optional
+        Memoryless and rate coefficients to fit (``LoadModel.direct``, ``.rate``); a
+        memoryless one on a pair that has a term is refused (the same gain twice).
+    weights, seed, n_starts, b_bounds, max_nfev, section, rho, U_range, flutter_weighting
+        As for :func:`fit_indicial`.
+
+    Returns
+    -------
+    FitResult
+        ``model`` is a :class:`~indicial.LoadModel`; ``parameters`` are named
+        ``lift.torsion.slope``, ``lift.torsion.a1``, ``lift.torsion.b1``,
+        ``direct.lift.torsion_velocity``, ``rate.moment.heave_velocity``, ...
+
+    Raises
+    ------
+    ValueError
+        On an invalid ``terms``, ``direct`` or ``rate`` entry, fewer data values than
+        parameters for a force, or as :func:`fit_indicial`.
+
+    Examples
+    --------
+    Issue 11's extended one-group model: the paper's four terms, each with its own
+    slope, plus a memoryless ``b alpha'/U`` coefficient and a heave added-mass
+    coefficient per force. A model of that form is recovered from its own derivatives:
+
+    >>> import numpy as np
+    >>> from indicial import LoadModel, LoadTerm
+    >>> from indicial.identify import fit_general
+    >>> true = LoadModel(
+    ...     terms=(LoadTerm("lift", "heave_velocity", 6.0, [(0.4, 0.2)]),
+    ...            LoadTerm("lift", "torsion", 5.5, [(0.3, 0.5)]),
+    ...            LoadTerm("moment", "heave_velocity", 1.2, [(0.5, 0.8)]),
+    ...            LoadTerm("moment", "torsion", 1.4, [(0.4, 0.3)])),
+    ...     direct=[[0.0, 0.0, 1.5], [0.0, 0.0, -0.4]], rate=[[1.57, 0.0, 0.0], [0.1, 0.0, 0.0]])
+    >>> terms = {(f, i): 1 for f in ("lift", "moment") for i in ("heave_velocity", "torsion")}
+    >>> both = [("lift", "torsion_velocity"), ("moment", "torsion_velocity")]
+    >>> heave = [("lift", "heave_velocity"), ("moment", "heave_velocity")]
+    >>> fit = fit_general(true.derivatives(np.linspace(1.0, 20.0, 16)), terms, both, heave)
+    >>> round(fit.parameters["rate.lift.heave_velocity"], 6), fit.max_residual < 1e-8
+    (1.57, True)
+    """
+    from .loads import LoadModel, LoadTerm
+
+    data_fd = _check_derivatives(derivatives)
+    spec = _GeneralSpec(terms, direct, rate)
+    n_starts = _checks.integer("n_starts", n_starts, minimum=1)
+    if max_nfev is not None:
+        max_nfev = _checks.integer("max_nfev", max_nfev, minimum=1)
+    if not isinstance(seed, (int, np.integer)):
+        raise ValueError(f"seed must be an integer, got {seed!r}")
+    U_red = data_fd.U_red
+    n = U_red.size
+    for force in _FORCES_2D:
+        lin, grp = spec.names(force)
+        p = len(lin) + 2 * len(grp)
+        if 4 * n <= p:
+            raise ValueError(
+                f"too few points for the number of parameters: {n} reduced velocities give "
+                f"{4 * n} values of the {force} derivatives for {p} parameters "
+                f"({', '.join(lin + grp)} and the amplitudes); need more values than "
+                f"parameters"
+            )
+    k = np.pi / U_red
+    k_min, k_max = float(k.min()), float(k.max())
+    if b_bounds is not None:
+        try:
+            b_lo, b_hi = b_bounds
+        except (TypeError, ValueError):
+            raise ValueError(f"b_bounds must be a pair (low, high), got {b_bounds!r}") from None
+        b_lo, b_hi = _checks.positive("b_bounds[0]", b_lo), _checks.positive("b_bounds[1]", b_hi)
+        if b_lo >= b_hi:
+            raise ValueError(f"b_bounds must be increasing, got {b_bounds!r}")
+    data = data_fd.as_array()
+    w = _weights(weights, n)
+    structure = _check_structure(section, rho, U_range)
+    reference = sensitivity = None
+    U_max = None
+    if structure is not None:
+        from .flutter import eigen_flutter
+
+        U_min, U_max = structure
+        reference = eigen_flutter(section, data_fd, rho, U_min=U_min, U_max=U_max)
+        if reference.found and reference.kind == "flutter":
+            sensitivity = onset_sensitivity(section, data_fd, rho, reference)
+            k_min = min(k_min, np.pi / sensitivity.U_red)
+            if flutter_weighting:
+                w = w * flutter_weights(section, data_fd, rho, reference)
+    if b_bounds is None:
+        b_lo, b_hi = k_min / _B_BELOW, 100.0 * k_max
+    factor = w / _scales(data)[:, None]
+    problems = [_GeneralSeparable(f, spec, data, factor, U_red) for f in _FORCES_2D]
+    log_lo, log_hi = np.log(b_lo), np.log(b_hi)
+    g_lo, g_hi = max(np.log(k_min / 3.0), log_lo), min(np.log(3.0 * k_max), log_hi)
+    step = (g_hi - g_lo) / (_GRID - 1)
+    shift = 0.0 if seed == 0 else np.random.default_rng(seed).uniform(-0.5, 0.5) * step
+    grid = np.clip(np.linspace(g_lo, g_hi, _GRID) + shift, log_lo, log_hi)
+
+    def build(problem_thetas):
+        term_list, D, E = [], np.zeros((2, 3)), np.zeros((2, 3))
+        params = {}
+        for p, th in problem_thetas:
+            c = p.solve(th)[0]
+            lin_names, grp_names = spec.names(p.force)
+            slopes = {}
+            for (kind, pair), name, value in zip(p.linear, lin_names, c):
+                params[name] = float(value)
+                h, j = _FORCES_2D.index(pair[0]), _INPUTS_2D.index(pair[1])
+                if kind == "slope":
+                    slopes[pair] = float(value)
+                elif kind == "direct":
+                    D[h, j] = value
+                else:
+                    E[h, j] = value
+            amps = c[len(p.linear):]
+            for pair, S in slopes.items():
+                idx = [i for i, o in enumerate(p.owner) if o == pair]
+                a = [float(amps[i] / S) if abs(S) > 1e-300 else 0.0 for i in idx]
+                b = [float(np.exp(th[i])) for i in idx]
+                for m, (ai, bi) in enumerate(zip(a, b), start=1):
+                    params[f"{pair[0]}.{pair[1]}.a{m}"] = ai
+                    params[f"{pair[0]}.{pair[1]}.b{m}"] = bi
+                term_list.append(LoadTerm(pair[0], pair[1], S, IndicialFunction(tuple(zip(a, b)))))
+        return LoadModel(terms=tuple(term_list), direct=D, rate=E, name="fitted"), params
+
+    accept = None
+    if structure is not None:
+        def accept(model):
+            return _check_onset(section, rho, model, reference, U_max, data_fd)
+
+    # screen each force, search both together (as _fit_separable)
+    screened, tried = [], 0
+    for p in problems:
+        best, count = p.screen(grid, n_starts)
+        screened.append(best)
+        tried += count
+    sizes = [len(p.owner) for p in problems]
+    owners = [(p.force,) + o for p in problems for o in p.owner]
+    pairs = np.array([(j, j + 1) for j in range(len(owners) - 1)
+                      if owners[j] == owners[j + 1]], dtype=int).reshape(-1, 2)
+    count = [0]
+
+    def split(theta):
+        return theta[:sizes[0]], theta[sizes[0]:]
+
+    def residuals(theta):
+        count[0] += 1
+        a, b = split(theta)
+        d = theta[pairs[:, 1]] - theta[pairs[:, 0]]
+        return np.concatenate([problems[0].residuals(a), problems[1].residuals(b),
+                               _GAP_WEIGHT * np.maximum(_GAP - d, 0.0)])
+
+    def jacobian(theta):
+        count[0] += 1
+        a, b = split(theta)
+        Ja, Jb = problems[0].jacobian(a), problems[1].jacobian(b)
+        na, nb = Ja.shape[0], Jb.shape[0]
+        J = np.zeros((na + nb + len(pairs), theta.size))
+        J[:na, :sizes[0]] = Ja
+        J[na:na + nb, sizes[0]:] = Jb
+        d = theta[pairs[:, 1]] - theta[pairs[:, 0]]
+        active = d < _GAP
+        rows = na + nb + np.flatnonzero(active)
+        J[rows, pairs[active, 1]] = -_GAP_WEIGHT
+        J[rows, pairs[active, 0]] = _GAP_WEIGHT
+        return J
+
+    from scipy.optimize import least_squares
+
+    p_theta = sum(sizes)
+    lo, hi = np.full(p_theta, log_lo), np.full(p_theta, log_hi)
+    results = []
+    for s in range(max(len(screened[0]), len(screened[1]))):
+        theta0 = np.clip(np.concatenate([screened[0][min(s, len(screened[0]) - 1)],
+                                         screened[1][min(s, len(screened[1]) - 1)]]), lo, hi)
+        r0 = residuals(theta0)
+        if p_theta == 0:
+            results.append(_Fixed(theta0, r0))
+        else:
+            results.append(least_squares(residuals, theta0, jac=jacobian, bounds=(lo, hi),
+                                         method="trf", x_scale="jac", ftol=_TOL_SEPARABLE,
+                                         xtol=_TOL_SEPARABLE, gtol=_TOL_SEPARABLE,
+                                         max_nfev=max_nfev))
+    results.sort(key=lambda res: res.cost)
+    best = results[0]
+    model, params = build(zip(problems, split(best.x)))
+    verdict = None
+    if accept is not None:
+        for res in results:
+            m_r, p_r = build(zip(problems, split(res.x)))
+            v = accept(m_r)
+            if verdict is None:
+                verdict = v
+            if not v[1]:
+                best, model, params, verdict = res, m_r, p_r, v
+                break
+    fitted = model.derivatives(U_red)
+    err = fitted.as_array() - data
+    rms = np.sqrt(np.mean(err**2, axis=1))
+    # standard errors in the (linear coefficients, log b) variables of the projection:
+    # the full Jacobian is [A, c_j dA/dtheta_j] per force
+    blocks, names_all, x_all, active = [], [], [], []
+    theta_active = np.asarray(getattr(best, "active_mask", np.zeros(p_theta)), dtype=int)
+    for i_p, (p, th) in enumerate(zip(problems, split(best.x))):
+        c, _, _, D = p.solve(th)
+        A, _ = p.columns(th)
+        nf = p.fixed.shape[1]
+        blocks.append(np.hstack([A, D * c[nf:]]))
+        lin_names, grp_names = spec.names(p.force)
+        amp_names = [nm.replace(".b", ".S_a") for nm in grp_names]
+        names_all += lin_names + amp_names + grp_names
+        x_all += list(c) + list(th)
+        off = 0 if i_p == 0 else sizes[0]
+        active += [0] * len(c) + list(theta_active[off:off + len(th)])
+    J_full = np.zeros((sum(b.shape[0] for b in blocks), sum(b.shape[1] for b in blocks)))
+    r0 = c0 = 0
+    for blk in blocks:
+        J_full[r0:r0 + blk.shape[0], c0:c0 + blk.shape[1]] = blk
+        r0, c0 = r0 + blk.shape[0], c0 + blk.shape[1]
+    pseudo = _Fixed(np.array(x_all), None, cost=best.cost, jac=J_full,
+                    active_mask=np.array(active, dtype=int))
+    m = int(np.count_nonzero(factor))
+    se_x, at_bound, undetermined, rank = _standard_errors(pseudo, m, len(x_all))
+    se = dict(zip(names_all, se_x))
+    # reported: slopes, direct, rate as they are; a_i = (S a_i) / S and b_i by the
+    # delta method from the projection's variables (the slope's error neglected for a_i)
+    errors = {}
+    for name in params:
+        if name.endswith(".slope") or name.startswith(("direct.", "rate.")):
+            errors[name] = float(se[name])
+        elif ".a" in name.rsplit(".", 1)[-1][:1] or name.rsplit(".", 1)[-1].startswith("a"):
+            stem, idx = name.rsplit(".a", 1)
+            S = params[f"{stem}.slope"]
+            errors[name] = float(se[f"{stem}.S_a{idx}"] / abs(S)) if S else float("nan")
+        else:
+            stem, idx = name.rsplit(".b", 1)
+            errors[name] = float(params[name] * se[f"{stem}.b{idx}"])
+    flagged_bound = [nm for nm, b in zip(names_all, at_bound) if b]
+    flagged_free = [nm for nm, u in zip(names_all, undetermined) if u]
+    fit = FitResult(
+        model=model, parameters=params, standard_errors=errors,
+        residual={k: float(v) for k, v in zip(NAMES, rms / _scales(data))},
+        rms={k: float(v) for k, v in zip(NAMES, rms)}, cost=float(best.cost),
+        n_evaluations=count[0], converged=bool(best.status > 0),
+        n_starts=len(results), x=np.asarray(best.x), message=best.message, fitted=fitted,
+        data=data_fd,
+        at_bounds=tuple(nm for nm in flagged_bound if nm in params),
+        undetermined=tuple(nm.replace(".S_a", ".a") for nm in flagged_free
+                           if nm.replace(".S_a", ".a") in params),
+        rank=rank, n_screened=tried,
+    )
+    if structure is not None:
+        onset, flags = verdict
+        fit = replace(fit, onset=onset, reference=reference, onset_flags=flags,
+                      sensitivity=sensitivity,
+                      message=fit.message + "".join(f"; {f}" for f in flags))
+    return _with_flags(fit)
+
+
 # ------------------------------------------------------- flutter sensitivity, weights
 
 
@@ -1393,7 +1838,8 @@ def onset_sensitivity(section, derivatives: FlutterDerivatives, rho: float,
     ``Lambda_U = a``, ``Lambda_omega = p + i q`` (finite differences, they include the
     interpolation of ``X``) and ``Lambda_X = e``:
 
-    .. math:: \\frac{dU_c}{dX_j} = -\\frac{\\mathrm{Re}\\, e_j + p\\, \\mathrm{Im}\\, e_j / (1 - q)}
+    .. math:: \\frac{dU_c}{dX_j} = -\\frac{\\mathrm{Re}\\, e_j
+              + p\\, \\mathrm{Im}\\, e_j / (1 - q)}
               {\\mathrm{Re}\\, a + p\\, \\mathrm{Im}\\, a / (1 - q)}.
 
     Parameters

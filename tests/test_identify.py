@@ -18,6 +18,8 @@ from indicial import (
     FlutterDerivatives,
     IndicialFunction,
     IndicialModel,
+    LoadModel,
+    LoadTerm,
     Section,
     eigen_flutter,
     flat_plate_derivatives,
@@ -620,3 +622,85 @@ def test_bad_structure_input(kwargs, match):
     data = presets.BLUFF_MODEL_2.derivatives(np.linspace(1.0, 20.0, 12))
     with pytest.raises(ValueError, match=match):
         fit_indicial(data, 1, n_starts=1, **kwargs)
+
+
+# ---------------------------------------------------------------- general model
+
+EXTENDED_TERMS = {("lift", "heave_velocity"): 1, ("lift", "torsion"): 1,
+                  ("moment", "heave_velocity"): 1, ("moment", "torsion"): 2}
+BOTH_TV = [("lift", "torsion_velocity"), ("moment", "torsion_velocity")]
+BOTH_HV = [("lift", "heave_velocity"), ("moment", "heave_velocity")]
+
+
+def extended_model():
+    """A LoadModel of fit_general's extended form (terms, memoryless on b alpha'/U,
+    rate on the heave velocity), coefficients chosen, not measured."""
+    return LoadModel(
+        terms=(LoadTerm("lift", "heave_velocity", 6.0, [(0.4, 0.2)]),
+               LoadTerm("lift", "torsion", 5.5, [(0.3, 0.5)]),
+               LoadTerm("moment", "heave_velocity", 1.2, [(0.5, 0.8)]),
+               LoadTerm("moment", "torsion", 1.4, [(2.0, 0.3), (-1.2, 1.1)])),
+        direct=[[0.0, 0.0, 1.5], [0.0, 0.0, -0.4]],
+        rate=[[1.57, 0.0, 0.0], [0.1, 0.0, 0.0]],
+    )
+
+
+def test_general_fit_recovers_a_model_of_its_form():
+    """fit_general on the exact derivatives (LoadModel.derivatives) of a model with
+    terms, memoryless and rate coefficients: every coefficient comes back, and with it
+    the state-space onset (flutter_onset of the original model on the B/D = 12.5
+    section)."""
+    from indicial.identify import fit_general
+
+    true = extended_model()
+    data = true.derivatives(np.linspace(1.0, 20.0, 16))
+    fit = fit_general(data, EXTENDED_TERMS, BOTH_TV, BOTH_HV, n_starts=3)
+    assert fit.converged and fit.identified and fit.max_residual < 1e-8
+    expected = {"lift.heave_velocity.slope": 6.0, "lift.torsion.slope": 5.5,
+                "moment.torsion.slope": 1.4, "moment.torsion.a1": 2.0,
+                "moment.torsion.b1": 0.3, "moment.torsion.a2": -1.2, "moment.torsion.b2": 1.1,
+                "direct.lift.torsion_velocity": 1.5, "direct.moment.torsion_velocity": -0.4,
+                "rate.lift.heave_velocity": 1.57, "rate.moment.heave_velocity": 0.1}
+    for name, value in expected.items():
+        assert fit.parameters[name] == pytest.approx(value, rel=1e-6), name
+    section = presets.STREAMLINED_SECTION
+    assert flutter_onset(section, fit.model, RHO).U == pytest.approx(
+        flutter_onset(section, true, RHO).U, rel=1e-6)
+
+
+def test_general_fit_of_the_papers_form_matches_fit_indicial():
+    """The paper's model is fit_general's four terms with the slopes of each force
+    tied: fitted to a one-group model of the paper (Tables 2-3), whose terms share
+    their slopes, both fitters reproduce the derivatives and the onset."""
+    from indicial.identify import fit_general
+
+    section, model = CASES["streamlined"]
+    data = model.derivatives(np.linspace(1.0, 20.0, 16))
+    terms = {(f, i): 1 for f in ("lift", "moment") for i in ("heave_velocity", "torsion")}
+    fit = fit_general(data, terms, n_starts=2)
+    assert fit.max_residual < 1e-6
+    assert fit.parameters["lift.torsion.slope"] == pytest.approx(model.CL_slope, rel=1e-6)
+    assert fit.parameters["moment.heave_velocity.slope"] == pytest.approx(model.CM_slope,
+                                                                          rel=1e-6)
+    assert flutter_onset(section, fit.model, RHO).U == pytest.approx(15.25, rel=1e-3)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"terms": {}}, "terms must be a non-empty mapping"),
+        ({"terms": {("drag", "torsion"): 1}}, "force must be one of lift, moment"),
+        ({"terms": {("lift", "torsion"): -1}}, "must be an integer >= 0"),
+        ({"terms": {("lift", "torsion"): 1}, "direct": [("lift", "torsion")]},
+         "duplicates the slope"),
+        ({"terms": {("lift", "torsion"): 1}, "rate": [("lift", "heave_velocity")] * 2},
+         "lists a .force, input. pair twice"),
+        ({"terms": {("lift", "torsion"): 1}, "rate": ["lift"]}, "must be a pair"),
+    ],
+)
+def test_general_fit_bad_input(kwargs, match):
+    from indicial.identify import fit_general
+
+    data = presets.STREAMLINED_MODEL.derivatives(np.linspace(1.0, 20.0, 12))
+    with pytest.raises(ValueError, match=match):
+        fit_general(data, **kwargs)
