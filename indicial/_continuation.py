@@ -167,13 +167,20 @@ def _follow(sp: Structured, br: _Branch, U_end: float, h0: float, h_max: float,
         h = min(h, U_end - U)
         Un = U + h
         lam, q = br.lam[-1], br.q[-1]
-        if len(br.U) >= 2:
+        if len(br.U) >= 3:  # quadratic extrapolation through the last three points
+            U1, U2 = br.U[-2], br.U[-3]
+            w0 = (Un - U1) * (Un - U2) / ((U - U1) * (U - U2))
+            w1 = (Un - U) * (Un - U2) / ((U1 - U) * (U1 - U2))
+            w2 = (Un - U) * (Un - U1) / ((U2 - U) * (U2 - U1))
+            lam_p = w0 * lam + w1 * br.lam[-2] + w2 * br.lam[-3]
+            q_p = w0 * q + w1 * br.q[-2] + w2 * br.q[-3]
+        elif len(br.U) == 2:
             t = h / (U - br.U[-2])
             lam_p = lam + (lam - br.lam[-2]) * t
             q_p = q + (q - br.q[-2]) * t
         else:
             lam_p, q_p = lam, q
-        got = sp.newton(sp.parts(Un), lam_p, q_p, tol=1e-11, maxit=6)
+        got = sp.newton(sp.parts(Un), lam_p, q_p, tol=1e-9, maxit=6)
         ok = got is not None
         if ok:
             lam_n, q_n, its = got
