@@ -556,10 +556,12 @@ def simulate_wind(turbulence: Turbulence, V: float, x, duration: float, dt: floa
 
     At each frequency ``f_j = j df`` (``df = 1 / duration``, ``0 < f_j <= f_max``) the
     cross-spectral matrix ``S(f_j) R(f_j)`` (spectrum times Davenport coherence) is
-    factored ``L L^T`` (Cholesky, with a tiny diagonal regularisation where the coherence
-    matrix is numerically singular) and the Fourier amplitudes are ``sqrt(df) L z`` with
-    ``z`` standard complex Gaussian (``E|z|^2 = 2``): the record has the target one-sided
-    PSD and coherence in expectation, and its variance is ``sum_j S(f_j) df``. ``u`` and
+    factored ``L L^T`` and the Fourier amplitudes are ``sqrt(df) L z`` with ``z``
+    standard complex Gaussian (``E|z|^2 = 2``): the record has the target one-sided PSD
+    and coherence in expectation, and its variance is ``sum_j S(f_j) df``. The factor
+    is applied without forming ``R``: the exponential coherence along a line is Markov
+    in space, so a recursion over the sorted points is the exact Cholesky factor
+    (``O(points)`` work per frequency; thousands of points are cheap). ``u`` and
     ``w`` are independent (no ``u-w`` cross-spectrum, as in the benchmark).
 
     Parameters
@@ -600,29 +602,57 @@ def simulate_wind(turbulence: Turbulence, V: float, x, duration: float, dt: floa
     n_f = min(int(np.floor(f_max / df + 1e-9)), n_t // 2) + 1
     f = np.arange(n_f) * df
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-    dx = x[:, None] - x[None, :]
     n_p = x.size
+    order = np.argsort(x, kind="stable")
+    gaps = np.diff(x[order])
     coef = np.zeros((2, n_p, n_f), dtype=complex)
     for c, comp in enumerate(COMPONENTS):
         S = turbulence.psd(comp, f[1:], V)
-        z = rng.standard_normal((n_f - 1, n_p)) + 1j * rng.standard_normal((n_f - 1, n_p))
-        if n_p == 1:
-            coef[c, 0, 1:] = np.sqrt(S * df) * z[:, 0]
-            continue
+        z = rng.standard_normal((n_p, n_f - 1)) + 1j * rng.standard_normal((n_p, n_f - 1))
+        # exponential coherence along a line is Markov in space: with the points sorted,
+        # g_1 = z_1, g_{k+1} = r_k g_k + sqrt(1 - r_k^2) z_{k+1}, r_k = exp(-C f gap_k / V),
+        # gives E[g_k g_l^*] / 2 = exp(-C f |x_k - x_l| / V) exactly, in O(points) work
         decay = turbulence.decay(comp)
-        for j in range(1, n_f):
-            R = np.exp(-decay * f[j] * np.abs(dx) / V)
-            Lc = _psd_factor(R)
-            coef[c, :, j] = np.sqrt(S[j - 1] * df) * (Lc @ z[j - 1])
+        g = np.empty_like(z)
+        g[0] = z[0]
+        for k in range(1, n_p):
+            r = np.exp(-decay * f[1:] * gaps[k - 1] / V)
+            g[k] = r * g[k - 1] + np.sqrt(1.0 - r * r) * z[k]
+        coef[c][order, 1:] = np.sqrt(S * df)[None, :] * g
     series = synthesize(coef, n_t)
     return WindField(t=np.arange(n_t) * dt, x=x, u=series[0], w=series[1], V=V,
                      frequencies=f, coefficients=coef)
 
 
-def _psd_factor(R: np.ndarray) -> np.ndarray:
-    """A factor ``L`` with ``L L^T = R`` for a symmetric positive semi-definite ``R``."""
-    try:
-        return np.linalg.cholesky(R)
-    except np.linalg.LinAlgError:
-        lam, vec = np.linalg.eigh(R)
-        return vec * np.sqrt(np.clip(lam, 0.0, None))
+def coherent_products(E: np.ndarray, x, a) -> np.ndarray:
+    """``E R_j E^T`` for the exponential coherence ``R_j[k, l] = exp(-a_j |x_k - x_l|)``.
+
+    ``E`` (m, n) are load vectors at the points ``x`` (n), ``a`` (n_f) the decay rates
+    ``C f / V`` [1/m]; returns (n_f, m, m). The sum ``sum_l exp(-a |x_k - x_l|) e_l``
+    is two recursions along the sorted points (the kernel is Markov on a line), so
+    the cost is ``O(n_f n m^2)``, not ``O(n_f n^2 m)``.
+    """
+    E = np.asarray(E, dtype=float)
+    x = np.asarray(x, dtype=float)
+    a = np.atleast_1d(np.asarray(a, dtype=float))
+    order = np.argsort(x, kind="stable")
+    Es, gaps = E[:, order], np.diff(x[order])
+    m, n = Es.shape
+    out = np.empty((a.size, m, m))
+    for lo in range(0, a.size, 256):
+        aa = a[lo:lo + 256]
+        rho = np.exp(-aa[None, :] * gaps[:, None])  # (n - 1, nf)
+        back = np.empty((n, aa.size, m))
+        back[-1] = Es[:, -1][None, :]
+        for k in range(n - 2, -1, -1):
+            back[k] = Es[:, k][None, :] + rho[k][:, None] * back[k + 1]
+        fwd = np.zeros((aa.size, m))
+        acc = np.zeros((aa.size, m, m))
+        for k in range(n):
+            if k:
+                fwd = rho[k - 1][:, None] * fwd
+            fwd = fwd + Es[:, k][None, :]
+            Re = fwd + back[k] - Es[:, k][None, :]  # (nf, m): sum_l R[k, l] e_l
+            acc += Es[:, k][None, :, None] * Re[:, None, :]
+        out[lo:lo + 256] = 0.5 * (acc + acc.transpose(0, 2, 1))
+    return out

@@ -1,0 +1,939 @@
+"""Buffeting: turbulence forces on the deck and the response, three ways, one model.
+
+Forces (quasi-steady, linearised; Davenport 1962, Scanlan 1978)
+---------------------------------------------------------------
+With the gusts ``u`` (along-wind, downwind) and ``w`` (vertical, **upwards**: it raises
+the angle of attack by ``w / V``), the forces per unit length in the library's sense
+(drag downwind, lift up, moment nose-up) are
+
+.. math::
+
+    \\begin{bmatrix} F_D \\\\ F_L \\\\ M \\end{bmatrix} = \\tfrac12 \\rho V B
+    \\begin{bmatrix} 2 (D/B) C_D & (D/B) C_D' - C_L \\\\
+                     2 C_L & C_L' + (D/B) C_D \\\\
+                     2 B C_M & B C_M' \\end{bmatrix}
+    \\chi \\begin{bmatrix} u \\\\ w \\end{bmatrix},
+
+``C_D`` on the depth ``D``, ``C_L`` on ``B``, ``C_M`` on ``B^2`` (nose-up), slopes per
+radian: the IABSE TG3.1 benchmark's load matrix (``conventions.json``) with its moment
+row negated, since its moment is ``rx`` (nose-down for wind along ``+y``) and the
+library's is nose-up. The admittance ``chi`` multiplies the force **amplitude** (it
+enters the PSD squared):
+
+* ``"none"``: ``chi = 1`` (quasi-steady);
+* ``"davenport"``: ``chi(x) = 2 (7x - 1 + e^{-7x}) / (7x)^2``, ``x = f B / V`` (the
+  benchmark's choice, the same for every entry);
+* ``"sears"``: Sears' function ``S(k) = [J0(k) - i J1(k)] C(k) + i J1(k)``,
+  ``k = 2 pi f b / V`` (thin airfoil, gust referred to mid-chord);
+* an :class:`~indicial.IndicialFunction` ``Psi`` (e.g. :func:`~indicial.kuessner`):
+  the forces are ``Psi * d(gust)`` in ``s = V t / b``, i.e. lag states
+  ``dz/dt = (V/b)(gust/V - b_i z)`` like the self-excited forces; ``chi(k) =
+  Psi.transfer(k)``.
+
+Generalised forces: ``Q = integral Phi(x)^T diag(1, -1, 1) F(x) dx`` on the span, by
+Gauss points on each element between deck nodes with linearly interpolated mode shapes
+(``gauss`` per element): lumping the turbulence at the nodes assumes full coherence
+over an element, wrong where the gust coherence length is shorter (IABSE 2a). The
+inputs of the state-space model are ``force_signs * Q`` (:func:`indicial.state_space`).
+
+Response
+--------
+* :meth:`Buffeting.spectral`: ``S_qq = H S_ff H^*`` with ``H(f)`` the frequency response
+  of the aeroelastic state-space model (structure and self-excited lag states) and
+  ``S_ff`` the modal load spectra (the double span integral with the coherence), then
+  physical responses at chosen nodes; RMS by the trapezoidal rule on a grid that
+  resolves every resonance (points clustered by ``tan`` around each pole).
+* :meth:`Buffeting.covariance`: one LTI system (structure, self-excited lag states,
+  admittance lag states, turbulence filters driven by white noise); the stationary
+  covariance from ``scipy.linalg.solve_continuous_lyapunov``. The spanwise coherence
+  enters by a frequency-independent load basis (proper orthogonal decomposition of the
+  averaged modal load matrix, Carassale & Solari): ``S_ff(f) ~ sum_r d_r(f) v_r v_r^T``,
+  each ``d_r`` a scalar spectrum with its own rational filter. This is exact for a
+  section (one strip, rank one) and otherwise drops the off-diagonal terms in that
+  basis: ``coherence_error`` reports the largest relative Frobenius error of ``S_ff``
+  on the frequency grid. The filters' own error is reported as ``filter_error``.
+* :meth:`Buffeting.time`: gusts at the Gauss points simulated by the spectral
+  representation (:func:`indicial.turbulence.simulate_wind`), the admittance applied to
+  their Fourier amplitudes (exact on the periodic record), projected on the modes and
+  fed through :func:`indicial.simulate`; RMS and Welch PSD of the record, with the
+  standard error of the RMS from the spectral PSD.
+
+Spectra are one-sided per Hz throughout; RMS in m (lateral, vertical) and rad (torsion).
+
+References
+----------
+A.G. Davenport, "Buffeting of a suspension bridge by storm winds", J. Struct. Div. ASCE
+88 (1962) 233-268. R.H. Scanlan, "The action of flexible bridges under wind, II:
+buffeting theory", J. Sound Vib. 60 (1978) 201-211, doi:10.1016/S0022-460X(78)80029-7.
+W.R. Sears, "Some aspects of non-stationary airfoil theory and its practical
+application", J. Aeronaut. Sci. 8 (1941) 104-108.
+L. Carassale, G. Solari, "Monte Carlo simulation of wind velocity fields on complex
+structures", J. Wind Eng. Ind. Aerodyn. 94 (2006) 323-339,
+doi:10.1016/j.jweia.2006.01.004.
+L. Caracoglia, N.P. Jones, "Time domain vs. frequency domain characterization of
+aeroelastic forces for bridge deck sections", J. Wind Eng. Ind. Aerodyn. 91 (2003)
+371-402, doi:10.1016/S0167-6105(02)00399-6.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _checks
+from .functions import IndicialFunction, theodorsen
+from .structure import _FORCE_ON_DOF, ModalStructure, as_structure
+from .turbulence import (
+    COMPONENTS,
+    Turbulence,
+    coherent_products,
+    fit_filter,
+    reduced_spectrum,
+    scaled_matrices,
+    simulate_wind,
+    synthesize,
+)
+
+ADMITTANCES = ("none", "davenport", "sears")
+METHODS = ("spectral", "covariance", "time")
+RESPONSES = ("lateral", "vertical", "torsion")
+
+
+# --------------------------------------------------------------------------- forces
+
+
+@dataclass(frozen=True)
+class StaticCoefficients:
+    """Static force coefficients of the deck at its mean angle of attack.
+
+    Parameters
+    ----------
+    Cd, dCd : float
+        Drag coefficient on the depth ``D`` and its slope [1/rad].
+    Cl, dCl : float
+        Lift coefficient (up) on the width ``B`` and its slope [1/rad].
+    Cm, dCm : float
+        Moment coefficient (nose-up) on ``B^2`` and its slope [1/rad].
+    D : float, optional
+        Reference depth of the drag [m]; default the width ``B`` of the structure.
+
+    Examples
+    --------
+    The Storebaelt deck of IABSE TG3.1 step 1.1c:
+
+    >>> from indicial.buffeting import StaticCoefficients
+    >>> c = StaticCoefficients(Cd=0.59675, dCd=2.0925, Cl=0.067, dCl=4.37, Cm=0.028, dCm=1.17, D=4.0)
+    >>> c.matrix(31.0).shape
+    (3, 2)
+    """
+
+    Cd: float = 0.0
+    dCd: float = 0.0
+    Cl: float = 0.0
+    dCl: float = 0.0
+    Cm: float = 0.0
+    dCm: float = 0.0
+    D: float | None = None
+
+    def __post_init__(self):
+        for nm in ("Cd", "dCd", "Cl", "dCl", "Cm", "dCm"):
+            object.__setattr__(self, nm, _checks.finite(nm, getattr(self, nm)))
+        if self.D is not None:
+            object.__setattr__(self, "D", _checks.positive("D", self.D))
+
+    @classmethod
+    def from_mapping(cls, values) -> "StaticCoefficients":
+        """From a mapping with keys ``Cd, dCd, Cl, dCl, Cm, dCm`` (and optionally ``D``).
+
+        Raises
+        ------
+        ValueError
+            If a coefficient is missing (buffeting forces need all six).
+        """
+        missing = [k for k in ("Cd", "dCd", "Cl", "dCl", "Cm", "dCm") if k not in values]
+        if missing:
+            raise ValueError(
+                f"static coefficients missing for the buffeting forces: {', '.join(missing)} "
+                f"(give Cd, dCd, Cl, dCl, Cm, dCm; 0 where a force has none)")
+        return cls(**{k: values[k] for k in ("Cd", "dCd", "Cl", "dCl", "Cm", "dCm")},
+                   D=values.get("D"))
+
+    def matrix(self, B: float) -> np.ndarray:
+        """The load matrix over ``rho V B / 2`` (rows drag, lift, moment; columns u, w)."""
+        B = _checks.positive("B", B)
+        r = (B if self.D is None else self.D) / B
+        return np.array([
+            [2 * r * self.Cd, r * self.dCd - self.Cl],
+            [2 * self.Cl, self.dCl + r * self.Cd],
+            [2 * B * self.Cm, B * self.dCm],
+        ])
+
+
+def davenport_admittance(x) -> np.ndarray:
+    """Davenport's admittance ``chi(x) = 2 (7x - 1 + exp(-7x)) / (7x)^2``, ``x = f B / V``.
+
+    It multiplies the force amplitude (the benchmark's use); ``chi(0) = 1``.
+
+    Examples
+    --------
+    >>> from indicial.buffeting import davenport_admittance
+    >>> float(davenport_admittance(0.0)), round(float(davenport_admittance(1.0)), 4)
+    (1.0, 0.2449)
+    """
+    x = _checks.non_negative_array("x", x)
+    y = 7.0 * x
+    out = np.ones(y.shape)
+    small = y < 1e-4
+    ys = y[~small]
+    out[~small] = 2.0 * (ys - 1.0 + np.exp(-ys)) / ys**2
+    out[small] = 1.0 - y[small] / 3.0  # series 1 - y/3 + y^2/12
+    return out
+
+
+def sears(k) -> np.ndarray:
+    """Sears' function ``[J0(k) - i J1(k)] C(k) + i J1(k)`` at ``k = omega b / V``.
+
+    The lift on a thin airfoil in a sinusoidal vertical gust, referred to mid-chord,
+    over its quasi-steady value. ``|S|^2 ~ 1 / (1 + 2 pi k)`` (Liepmann).
+
+    Examples
+    --------
+    >>> from indicial.buffeting import sears
+    >>> round(abs(complex(sears(0.5))), 4)
+    0.5265
+    """
+    from scipy.special import j0, j1
+
+    k = _checks.non_negative_array("k", k)
+    return (j0(k) - 1j * j1(k)) * theodorsen(k) + 1j * j1(k)
+
+
+def _admittance_kind(admittance):
+    if isinstance(admittance, IndicialFunction):
+        if not np.isclose(admittance.a0, 1.0):
+            raise ValueError(
+                f"admittance: an indicial admittance must tend to the quasi-steady force "
+                f"(a0 = 1), got a0 = {admittance.a0!r}")
+        return "indicial"
+    if isinstance(admittance, str):
+        return _checks.choice("admittance", admittance, ADMITTANCES)
+    raise ValueError(
+        f"admittance must be one of {', '.join(ADMITTANCES)} or an IndicialFunction (e.g. "
+        f"kuessner()), got {admittance!r}")
+
+
+# --------------------------------------------------------------------------- span
+
+
+def span_points(structure: ModalStructure, gauss: int, subdivide: int = 1):
+    """Integration points along the span: ``(x, weights, shapes (n, 3, N))``.
+
+    ``gauss = 0``: the structure's own nodes and weights (lumped); otherwise ``gauss``
+    Gauss-Legendre points in each of ``subdivide`` equal parts of every element, with
+    linearly interpolated shapes. The coherence has a kink at zero separation, so the
+    double integral converges with the part length (about second order), not with
+    ``gauss``: parts short against the coherence length ``V / (C f)`` are what matter.
+    """
+    st = structure
+    if gauss == 0 or st.n_nodes == 1:
+        return st.x.copy(), st.weights.copy(), st.shapes.copy()
+    g, gw = np.polynomial.legendre.leggauss(gauss)
+    x0, x1 = st.x[:-1], st.x[1:]
+    h = x1 - x0
+    t = ((np.arange(subdivide)[:, None] + 0.5 * (g[None, :] + 1.0)) / subdivide).ravel()
+    gw = np.tile(gw, subdivide) / subdivide
+    xs = (x0[:, None] + h[:, None] * t[None, :]).ravel()
+    ws = (0.5 * h[:, None] * gw[None, :]).ravel()
+    S0, S1 = st.shapes[:-1], st.shapes[1:]
+    shapes = (S0[:, None] * (1 - t)[None, :, None, None] + S1[:, None] * t[None, :, None, None])
+    return xs, ws, shapes.reshape(-1, 3, st.n_coordinates)
+
+
+def node_shapes(structure: ModalStructure, nodes):
+    """Shapes (3 x N per node) and labels of the response points.
+
+    A one-strip structure (a section) has one response point, labelled without ``@``;
+    a bridge takes positions along the span ``nodes`` [m] (numbers or strings, written
+    as given) and interpolates its shapes linearly; default midspan and quarter span.
+    """
+    st = structure
+    if st.n_nodes == 1:
+        if nodes is not None:
+            raise ValueError("nodes: a section has one strip; give nodes only for a bridge")
+        return [("", st.shapes[0])]
+    if nodes is None:
+        lo, hi = st.x[0], st.x[-1]
+        mid = 0.5 * (lo + hi)
+        nodes = [mid, 0.5 * (lo + mid)]
+    out = []
+    for item in nodes:
+        label = item if isinstance(item, str) else f"{float(item):g}"
+        try:
+            xv = _checks.finite("nodes", float(item))
+        except (TypeError, ValueError):
+            raise ValueError(f"nodes must be positions along the span [m], got {item!r}") from None
+        if not st.x[0] - 1e-9 <= xv <= st.x[-1] + 1e-9:
+            raise ValueError(
+                f"nodes: {item!r} is outside the deck, x in [{st.x[0]:g}, {st.x[-1]:g}] m")
+        shp = np.stack([[np.interp(xv, st.x, st.shapes[:, c, j]) for j in
+                         range(st.n_coordinates)] for c in range(3)])
+        out.append((f"@{label}", shp))
+    return out
+
+
+# --------------------------------------------------------------------------- results
+
+
+@dataclass(frozen=True, eq=False)
+class BuffetingResult:
+    """RMS (and PSD) of the buffeting response at one wind speed by one method.
+
+    Attributes
+    ----------
+    method : str
+        ``"spectral"``, ``"covariance"`` or ``"time"``.
+    U : float
+        Mean wind speed [m/s].
+    rms : dict
+        Response name -> RMS [m or rad]: ``lateral``, ``vertical``, ``torsion`` on a
+        section, ``vertical@X`` etc. on a bridge (``lateral`` only where there is
+        lateral motion); the modal coordinates as ``q:<name>``.
+    f, psd : ndarray, dict or None
+        Frequencies [Hz] and response name -> one-sided PSD [m^2/Hz or rad^2/Hz]
+        (spectral and time methods).
+    info : dict
+        Method details: ``filter_error``, ``coherence_error``, ``n_states`` (covariance);
+        ``rms_standard_error`` (relative, time); the grid size (spectral).
+    """
+
+    method: str
+    U: float
+    rms: dict
+    f: np.ndarray | None = None
+    psd: dict | None = None
+    info: dict = field(default_factory=dict)
+
+
+# --------------------------------------------------------------------------- the model
+
+
+@dataclass(frozen=True, eq=False)
+class Buffeting:
+    """A structure with self-excited and buffeting forces in turbulent wind.
+
+    Parameters
+    ----------
+    structure : Section, Section3 or ModalStructure
+    model : IndicialModel or LoadModel or None
+        The self-excited load model (``None``: no self-excited forces).
+    rho : float
+        Air density [kg/m^3].
+    coefficients : StaticCoefficients or mapping
+        Static coefficients and slopes (all six are needed).
+    turbulence : Turbulence
+    admittance : {"none", "davenport", "sears"} or IndicialFunction
+        Aerodynamic admittance (module docstring), the same for every entry.
+    gauss : int
+        Gauss points per element (or part of one) of the span integral (0: lumped at
+        the nodes).
+    subdivide : int
+        Equal parts of each element, each with ``gauss`` points (:func:`span_points`).
+
+    Examples
+    --------
+    IABSE TG3.1 step 1.1a (flat plate, 2-DoF), quasi-steady, no self-excited forces:
+
+    >>> from indicial import Section
+    >>> from indicial.buffeting import Buffeting, StaticCoefficients
+    >>> from indicial.turbulence import Turbulence
+    >>> sec = Section(22740, 2.47e6, 0.1, 0.278, 0.003, 0.003, 31.0)
+    >>> buf = Buffeting(sec, None, 1.22, StaticCoefficients(dCl=6.283, dCm=1.571),
+    ...                 Turbulence(0.0, 0.05, 200.0, 20.0))
+    >>> r = buf.covariance(20.0)
+    >>> sorted(r.rms)
+    ['q:alpha', 'q:y', 'torsion', 'vertical']
+    """
+
+    structure: object
+    model: object
+    rho: float
+    coefficients: object
+    turbulence: Turbulence
+    admittance: object = "none"
+    gauss: int = 2
+    subdivide: int = 4
+    _cache: dict = field(default_factory=dict, init=False, repr=False)
+
+    def __post_init__(self):
+        from .loads import LoadModel, as_load_model
+
+        st = as_structure(self.structure)
+        object.__setattr__(self, "structure", st)
+        object.__setattr__(self, "model", LoadModel(name="none") if self.model is None
+                           else as_load_model(self.model))
+        object.__setattr__(self, "rho", _checks.positive("rho", self.rho))
+        coef = self.coefficients
+        if coef is None:
+            raise ValueError("coefficients: static coefficients are needed for buffeting forces")
+        if not isinstance(coef, StaticCoefficients):
+            try:
+                coef = StaticCoefficients.from_mapping(coef)
+            except TypeError:
+                raise ValueError(
+                    f"coefficients must be StaticCoefficients or a mapping, got {coef!r}"
+                ) from None
+        object.__setattr__(self, "coefficients", coef)
+        if not isinstance(self.turbulence, Turbulence):
+            raise ValueError(f"turbulence must be a Turbulence, got {self.turbulence!r}")
+        _admittance_kind(self.admittance)
+        object.__setattr__(self, "gauss", _checks.integer("gauss", self.gauss, minimum=0))
+        object.__setattr__(self, "subdivide",
+                           _checks.integer("subdivide", self.subdivide, minimum=1))
+        xs, ws, shapes = span_points(st, self.gauss, self.subdivide)
+        # load direction of each point and gust per unit (rho V B / 2): (2, N, n_points)
+        P = ws[:, None, None] * np.einsum("j,kcj,c->kjc", st.force_signs, shapes,
+                                          _FORCE_ON_DOF)  # (n, N, 3)
+        A = coef.matrix(st.B)  # (3, 2)
+        E = np.einsum("kjc,cg->gjk", P, A)
+        object.__setattr__(self, "_points", xs)
+        object.__setattr__(self, "_E", E)
+
+    # ------------------------------------------------------------------ helpers
+
+    @property
+    def admittance_kind(self) -> str:
+        return _admittance_kind(self.admittance)
+
+    @property
+    def is_coherent(self) -> bool:
+        """Whether the gusts are fully coherent over the load points (one strip)."""
+        return self._points.size == 1
+
+    def _assembly(self):
+        if "asm" not in self._cache:
+            from .statespace import assemble
+
+            self._cache["asm"] = assemble(self.structure, self.model, self.rho)
+        return self._cache["asm"]
+
+    def chi(self, f, U: float) -> np.ndarray:
+        """The admittance at frequencies ``f`` [Hz] and speed ``U`` (complex)."""
+        f = np.asarray(f, dtype=float)
+        kind = self.admittance_kind
+        B = self.structure.B
+        if kind == "none":
+            return np.ones(f.shape, dtype=complex)
+        if kind == "davenport":
+            return davenport_admittance(f * B / U).astype(complex)
+        k = 2 * np.pi * f * (B / 2) / U
+        if kind == "sears":
+            return sears(k)
+        return self.admittance.transfer(k)
+
+    def _state_matrix(self, U: float) -> np.ndarray:
+        asm = self._assembly()
+        A = asm.A(U)
+        lam = np.linalg.eigvals(A)
+        if np.max(lam.real) >= 0.0:
+            raise ValueError(
+                f"U = {U!r} m/s: the aeroelastic system is unstable (flutter or divergence, "
+                f"largest growth rate {np.max(lam.real):.3g} 1/s): no stationary buffeting "
+                f"response; choose U below the flutter onset")
+        return A
+
+    def modal_frequencies(self, U: float) -> np.ndarray:
+        """In-wind natural frequencies [Hz] and decay rates [1/s] of the oscillating poles."""
+        lam = np.linalg.eigvals(self._state_matrix(U))
+        osc = lam[lam.imag > 1e-9]
+        return np.abs(osc.imag) / (2 * np.pi), -osc.real
+
+    def check_band(self, U: float, band) -> tuple[float, float]:
+        """The frequency band [Hz]: default ``(f_1 / 1000, 5 f_max)``; it must cover the modes.
+
+        Raises
+        ------
+        ValueError
+            If ``band`` does not contain every in-wind natural frequency.
+        """
+        fr, _ = self.modal_frequencies(U)
+        if fr.size == 0:
+            fr = np.sqrt(np.diag(self.structure.stiffness) / np.diag(self.structure.mass)) / (2 * np.pi)
+        if band is None:
+            return float(fr.min() / 1000.0), float(5.0 * fr.max())
+        try:
+            lo, hi = (float(v) for v in band)
+        except (TypeError, ValueError):
+            raise ValueError(f"band must be two frequencies (f_lo, f_hi) [Hz], got {band!r}") from None
+        if not 0 < lo < hi < np.inf:
+            raise ValueError(f"band must satisfy 0 < f_lo < f_hi, got {band!r}")
+        if fr.min() < lo or fr.max() > hi:
+            raise ValueError(
+                f"band = {band!r} Hz does not cover the modes: the in-wind natural "
+                f"frequencies are {fr.min():.4g}-{fr.max():.4g} Hz at U = {U:g} m/s")
+        return lo, hi
+
+    def frequency_grid(self, U: float, band, n_base: int = 400, n_peak: int = 201) -> np.ndarray:
+        """Frequencies [Hz]: 0, a log grid over ``band`` and ``tan``-clustered points at each pole."""
+        lo, hi = self.check_band(U, band)
+        fr, decay = self.modal_frequencies(U)
+        parts = [np.zeros(1), np.geomspace(lo, hi, n_base)]
+        theta = np.linspace(-0.5 * np.pi, 0.5 * np.pi, n_peak + 2)[1:-1] * 0.995
+        for fk, dk in zip(fr, decay):
+            width = dk / (2 * np.pi)  # half-power half-width [Hz]
+            pts = fk + width * np.tan(theta)
+            parts.append(pts[(pts > lo) & (pts < hi)])
+        return np.unique(np.concatenate(parts))
+
+    def frequency_response(self, f, U: float) -> np.ndarray:
+        """``H(f)`` from the inputs (``force_signs * Q``) to ``q``: shape (n_f, N, N)."""
+        return _frequency_response(self._state_matrix(U), self._assembly(), f)
+
+    def load_psd(self, f, U: float) -> np.ndarray:
+        """Cross-spectral matrix of the inputs ``force_signs * Q`` [N^2/Hz]: (n_f, N, N)."""
+        U = _checks.positive("U", U)
+        f = _checks.non_negative_array("f", f)
+        scale = (0.5 * self.rho * U * self.structure.B) ** 2
+        chi2 = np.abs(self.chi(f, U)) ** 2
+        out = np.zeros((f.size, self.structure.n_coordinates, self.structure.n_coordinates))
+        for c, comp in enumerate(COMPONENTS):
+            S = self.turbulence.psd(comp, f, U) * chi2 * scale
+            E = self._E[c]
+            if not E.any() or not S.any():
+                continue
+            if self.is_coherent:
+                out += S[:, None, None] * np.outer(E[:, 0], E[:, 0])[None]
+                continue
+            K = coherent_products(E, self._points, self.turbulence.decay(comp) * f / U)
+            out += S[:, None, None] * K
+        return out
+
+    def _responses(self, nodes):
+        st = self.structure
+        named = []
+        for label, shp in node_shapes(st, nodes):
+            for c, comp in enumerate(RESPONSES):
+                if c == 0 and not st.uses_lateral:
+                    continue
+                if not shp[c].any() and label:
+                    continue
+                named.append((comp + label, shp[c]))
+        for j, nm in enumerate(st.coordinates):
+            e = np.zeros(st.n_coordinates)
+            e[j] = 1.0
+            named.append((f"q:{nm}", e))
+        return named
+
+    # ------------------------------------------------------------------ methods
+
+    def spectral(self, U: float, nodes=None, *, band=None, n_base: int = 400,
+                 n_peak: int = 201) -> BuffetingResult:
+        """RMS and PSD by the frequency-domain integral (module docstring).
+
+        Parameters
+        ----------
+        U : float
+            Mean wind speed [m/s].
+        nodes : sequence, optional
+            Response positions along a bridge [m] (default midspan and quarter span).
+        band : (float, float), optional
+            Integration band [Hz] (default ``(f_1 / 1000, 5 f_max)``, plus ``f = 0``);
+            it must cover the in-wind natural frequencies.
+        n_base, n_peak : int
+            Log-spaced points over the band, and points clustered at each pole.
+        """
+        U = _checks.positive("U", U)
+        f = self.frequency_grid(U, band, n_base, n_peak)
+        Sff = self.load_psd(f, U)
+        return self._spectral_from(U, f, Sff, nodes)
+
+    def _spectral_from(self, U, f, Sff, nodes, method="spectral", info=None):
+        H = self.frequency_response(f, U)
+        Sqq = np.einsum("fij,fjk,flk->fil", H, Sff, H.conj()).real
+        psd, rms = {}, {}
+        for name, row in self._responses(nodes):
+            s = np.einsum("i,fij,j->f", row, Sqq, row)
+            psd[name] = s
+            rms[name] = float(math.sqrt(max(np.trapezoid(s, f), 0.0)))
+        info = dict(info or {}, n_frequencies=int(f.size), band=(float(f[1]), float(f[-1])))
+        return BuffetingResult(method, U, rms, f=f, psd=psd, info=info)
+
+    # covariance ---------------------------------------------------------------
+
+    def _basis(self, U: float, band):
+        """Frequency-independent load basis per gust component: eigenvectors of the
+        modal load matrix averaged over the band (POD), cached per speed and band."""
+        key = ("basis", U, None if band is None else tuple(band))
+        if key in self._cache:
+            return self._cache[key]
+        out = []
+        for c, comp in enumerate(COMPONENTS):
+            E = self._E[c]
+            if not E.any() or self.turbulence.intensity(comp) == 0.0:
+                out.append(None)
+                continue
+            if self.is_coherent:
+                e = E[:, 0]
+                nrm = np.linalg.norm(e)
+                out.append((e[:, None] / nrm, np.array([nrm**2])))
+                continue
+            f = self.frequency_grid(U, band)
+            S = self.turbulence.psd(comp, f, U) * np.abs(self.chi(f, U)) ** 2
+            mats = coherent_products(E, self._points, self.turbulence.decay(comp) * f / U)
+            M = np.trapezoid(S[:, None, None] * mats, f, axis=0)
+            lam, vec = np.linalg.eigh(M)
+            keep = lam > 1e-10 * lam.max()
+            out.append((vec[:, keep], None))
+        self._cache[key] = out
+        return out
+
+    def _fit(self, comp, weight_n, band_n, tol, max_order):
+        """Filter fit of ``s(n) |chi|^2 d(n)`` (cached)."""
+        kind = self.admittance_kind
+        B, L = self.structure.B, self.turbulence.length(comp)
+
+        def target(n):
+            val = reduced_spectrum(n, comp, self.turbulence.kind) * weight_n(n)
+            if kind == "davenport":
+                val = val * davenport_admittance(n * B / L) ** 2
+            elif kind == "sears":
+                val = val * np.abs(sears(2 * np.pi * n * (B / 2) / L)) ** 2
+            return val
+
+        return fit_filter(target, band_n, tol=tol, max_order=max_order)
+
+    def _channels(self, U: float, band, tol: float, max_order: int):
+        """The covariance model's noise channels: ``(component, v, fit)``, each a filter
+        (fitted in reduced frequency, cached) whose output drives the loads along ``v``."""
+        lo, hi = self.check_band(U, band)
+        basis = self._basis(U, band)
+        out = []
+        for c, comp in enumerate(COMPONENTS):
+            if basis[c] is None:
+                continue
+            V, norms = basis[c]
+            L = self.turbulence.length(comp)
+            band_n = (lo * L / U, hi * L / U)
+            decay = self.turbulence.decay(comp)
+            for r in range(V.shape[1]):
+                if norms is not None:
+                    def weight(n, w=norms[r]):
+                        return np.full(np.shape(n), w)
+                else:
+                    Ev = V[:, r] @ self._E[c]  # (n_points,)
+
+                    def weight(n, Ev=Ev, decay=decay, L=L):
+                        n = np.atleast_1d(n)
+                        return coherent_products(Ev[None], self._points, decay * n / L)[:, 0, 0]
+                key = ("fit", comp, r, band_n, tol, max_order, 0.0 if norms is not None else U)
+                fit = self._cache.get(key)
+                if fit is None:
+                    fit = self._cache[key] = self._fit(comp, weight, band_n, tol, max_order)
+                out.append((comp, V[:, r], fit))
+        return out
+
+    def _filter(self, comp, fit, U):
+        """``(A, B, C)`` in time of one channel: gust filter (times rho U B / 2), then the
+        indicial admittance's lag states when there is one."""
+        L = self.turbulence.length(comp)
+        Af, Bf, Cf = scaled_matrices(fit, U, self.turbulence.sigma(comp, U), L)
+        Cf = Cf * (0.5 * self.rho * U * self.structure.B)
+        if self.admittance_kind == "indicial":
+            Af, Bf, Cf = _cascade_indicial(Af, Bf, Cf, self.admittance, U, self.structure.b)
+        return Af, Bf, Cf
+
+    def covariance(self, U: float, nodes=None, *, band=None, tol: float = 0.02,
+                   max_order: int = 10) -> BuffetingResult:
+        """RMS from the stationary covariance of one LTI system (Lyapunov equation).
+
+        Parameters
+        ----------
+        U : float
+            Mean wind speed [m/s].
+        nodes : sequence, optional
+            As in :meth:`spectral`.
+        band : (float, float), optional
+            The band [Hz] over which each filter matches its spectrum within ``tol``
+            (default as in :meth:`spectral`); it must cover the modes.
+        tol, max_order
+            Filter accuracy and largest order (:func:`indicial.turbulence.fit_filter`).
+
+        Returns
+        -------
+        BuffetingResult
+            ``info``: ``filter_error`` (largest relative PSD error of the filters over
+            the band), ``coherence_error`` (of the load basis, 0 for a section),
+            ``n_states``, ``filter_orders``.
+        """
+        U = _checks.positive("U", U)
+        A_ae = self._state_matrix(U)
+        asm = self._assembly()
+        N = asm.n_coordinates
+        lo, hi = self.check_band(U, band)
+        channels = self._channels(U, band, tol, max_order)
+        blocks = []
+        for comp, v, fit in channels:
+            Af, Bf, Cf = self._filter(comp, fit, U)
+            blocks.append((Af, Bf, np.outer(v, Cf[0])))
+        n_ae = A_ae.shape[0]
+        n = n_ae + sum(b[0].shape[0] for b in blocks)
+        A = np.zeros((n, n))
+        A[:n_ae, :n_ae] = A_ae
+        Bn = np.zeros((n, len(blocks)))
+        i = n_ae
+        for ch, (Af, Bf, Cv) in enumerate(blocks):
+            m = Af.shape[0]
+            A[i:i + m, i:i + m] = Af
+            A[:n_ae, i:i + m] = asm.B @ Cv
+            Bn[i:i + m, ch] = Bf[:, 0]
+            i += m
+        Pqq = white_noise_covariance(A, Bn, 1.0)[:N, :N]
+        rms = {name: float(math.sqrt(max(row @ Pqq @ row, 0.0)))
+               for name, row in self._responses(nodes)}
+        fits = [ch[2] for ch in channels]
+        info = {"filter_error": float(max(f.max_error for f in fits)) if fits else 0.0,
+                "filter_orders": [f.order for f in fits], "n_states": int(n),
+                "n_channels": len(fits), "band": (lo, hi),
+                "coherence_error": 0.0 if self.is_coherent else
+                float(self.coherence_error(U, band))}
+        return BuffetingResult("covariance", U, rms, info=info)
+
+    def covariance_load_psd(self, f, U: float, *, band=None, tol: float = 0.02,
+                            max_order: int = 10) -> np.ndarray:
+        """The load spectra that :meth:`covariance` represents (filters and load basis).
+
+        ``sum_r |H_r(i 2 pi f)|^2 v_r v_r^T``, shape (n_f, N, N): the spectral method fed
+        with these gives the covariance method's RMS up to its frequency integral, which
+        separates the Lyapunov solution from the filters' and the basis' errors.
+        """
+        U = _checks.positive("U", U)
+        f = _checks.non_negative_array("f", f)
+        out = np.zeros((f.size, self.structure.n_coordinates, self.structure.n_coordinates))
+        s = 2j * np.pi * f
+        for comp, v, fit in self._channels(U, band, tol, max_order):
+            Af, Bf, Cf = self._filter(comp, fit, U)
+            eye = np.eye(Af.shape[0])
+            H = np.array([(Cf @ np.linalg.solve(sk * eye - Af, Bf))[0, 0] for sk in s])
+            out += (np.abs(H) ** 2)[:, None, None] * np.outer(v, v)[None]
+        return out
+
+    def coherence_error(self, U: float, band=None) -> float:
+        """Largest relative Frobenius error of ``S_ff`` in the covariance method's basis."""
+        if self.is_coherent:
+            return 0.0
+        f = self.frequency_grid(U, band, n_base=60, n_peak=7)
+        exact = self.load_psd(f, U)
+        approx = np.zeros_like(exact)
+        basis = self._basis(U, band)
+        scale = (0.5 * self.rho * U * self.structure.B) ** 2
+        chi2 = np.abs(self.chi(f, U)) ** 2
+        for c, comp in enumerate(COMPONENTS):
+            if basis[c] is None:
+                continue
+            V = basis[c][0]
+            S = self.turbulence.psd(comp, f, U) * chi2 * scale
+            K = coherent_products(V.T @ self._E[c], self._points,
+                                  self.turbulence.decay(comp) * f / U)
+            d = np.einsum("frr->fr", K)
+            approx += S[:, None, None] * np.einsum("ir,fr,jr->fij", V, d, V)
+        num = np.linalg.norm(exact - approx, axis=(1, 2))
+        den = np.linalg.norm(exact, axis=(1, 2))
+        ok = den > 1e-12 * den.max()
+        return float(np.max(num[ok] / den[ok]))
+
+    # time ---------------------------------------------------------------------
+
+    def generalised_forces(self, wind, U: float, n_samples: int | None = None) -> np.ndarray:
+        """Inputs ``force_signs * Q(t)`` (N, n) from a :class:`~indicial.turbulence.WindField`
+        at this model's load points, the admittance applied to the Fourier amplitudes."""
+        coef = wind.coefficients  # (2, n_points, n_f)
+        if coef.shape[1] != self._points.size:
+            raise ValueError(
+                f"wind: the field has {coef.shape[1]} points, the load integral {self._points.size}")
+        scale = 0.5 * self.rho * U * self.structure.B
+        chi = self.chi(wind.frequencies, U)
+        Qc = scale * np.einsum("cjk,ckf->jf", self._E, coef) * chi[None, :]
+        return synthesize(Qc, wind.t.size if n_samples is None else n_samples)
+
+    def time(self, U: float, nodes=None, *, duration: float = 3600.0, dt: float | None = None,
+             seed=None, discard: float | None = None, nperseg: int | None = None) -> BuffetingResult:
+        """RMS and Welch PSD from simulated wind fed through :func:`indicial.simulate`.
+
+        Parameters
+        ----------
+        U : float
+            Mean wind speed [m/s].
+        nodes : sequence, optional
+            As in :meth:`spectral`.
+        duration : float
+            Length of the recorded (and simulated-wind) record [s].
+        dt : float, optional
+            Time step [s]; default ``1 / (20 f_max)``.
+        seed : int, optional
+            Seed of the wind field (same seed, same result).
+        discard : float, optional
+            Start-up time thrown away [s], default five times the slowest decay time;
+            the wind is periodic with period ``duration``, so it is repeated over it.
+        nperseg : int, optional
+            Welch segment length (default ``n / 8``).
+
+        Returns
+        -------
+        BuffetingResult
+            ``info['rms_standard_error']``: the relative standard error of each RMS,
+            ``sqrt(integral S^2 df / duration) / (2 sigma^2)`` from the spectral PSD
+            (the sampling error of one record of this length).
+        """
+        from scipy.signal import welch
+
+        from .response import simulate
+
+        U = _checks.positive("U", U)
+        duration = _checks.positive("duration", duration)
+        fr, decay = self.modal_frequencies(U)
+        if dt is None:
+            dt = 1.0 / (20.0 * fr.max())
+        dt = _checks.positive("dt", dt)
+        if discard is None:
+            discard = 5.0 / decay.min()
+        discard = _checks.non_negative("discard", discard)
+        wind = simulate_wind(self.turbulence, U, self._points, duration, dt, seed=seed)
+        n_t = wind.t.size
+        reps = int(math.ceil(discard / duration)) + 1
+        Q = self.generalised_forces(wind, U)
+        Q = np.tile(Q, (1, reps))
+        n_total = Q.shape[1]
+        t_end = (n_total - 1) * dt
+        res = simulate(self.structure, self.model, U, self.rho, t_end, dt,
+                       forces=Q[:, :int(math.floor(t_end / dt + 1e-6)) + 1])
+        q = res.q[:, -n_t:]
+        rms, psd = {}, {}
+        nper = nperseg or max(n_t // 8, 16)
+        spec = self.spectral(U, nodes)
+        se = {}
+        for name, row in self._responses(nodes):
+            r = row @ q
+            rms[name] = float(np.sqrt(np.mean(r**2)))
+            fw, p = welch(r, fs=1.0 / dt, nperseg=nper)
+            psd[name] = p
+            s = spec.psd[name]
+            var = np.trapezoid(s, spec.f)
+            se[name] = float(math.sqrt(np.trapezoid(s**2, spec.f) / duration) / (2 * var)) \
+                if var > 0 else 0.0
+        info = {"rms_standard_error": se, "duration": duration, "dt": dt, "discard": discard,
+                "seed": seed, "spectral_rms": spec.rms}
+        return BuffetingResult("time", U, rms, f=fw, psd=psd, info=info)
+
+    def run(self, U: float, method: str, nodes=None, **kwargs) -> BuffetingResult:
+        """One of :meth:`spectral`, :meth:`covariance`, :meth:`time` by name."""
+        _checks.choice("method", method, METHODS)
+        return getattr(self, method)(U, nodes, **kwargs)
+
+
+def _cascade_indicial(Af, Bf, Cf, fn: IndicialFunction, U: float, b: float):
+    """Filter followed by the indicial admittance's lag states (one per group)."""
+    m, g = Af.shape[0], fn.n_groups
+    A = np.zeros((m + g, m + g))
+    A[:m, :m] = Af
+    B = np.zeros((m + g, 1))
+    B[:m] = Bf
+    for i, (a_i, b_i) in enumerate(fn.terms):
+        # dz/dt = (U/b)(gust/U - b_i z): the gust enters over U, the force is scaled
+        # back by U below, so z here carries the gust itself: dz/dt = (U/b)(g - b_i z)
+        A[m + i, :m] = (U / b) * Cf[0]
+        A[m + i, m + i] = -(U / b) * b_i
+    C = np.zeros((1, m + g))
+    C[0, :m] = fn.initial * Cf[0]
+    for i, (a_i, b_i) in enumerate(fn.terms):
+        C[0, m + i] = a_i * b_i
+    return A, B, C
+
+
+def white_noise_covariance(A: np.ndarray, B: np.ndarray, psd: float = 1.0) -> np.ndarray:
+    """Stationary covariance of ``x' = A x + B xi``, ``xi`` white of one-sided PSD ``psd``
+    per Hz (intensity ``psd / 2``): ``A P + P A^T + (psd / 2) B B^T = 0``
+    (``scipy.linalg.solve_continuous_lyapunov``).
+
+    Examples
+    --------
+    A first-order lag ``x' = -a x + xi``: ``var = psd / (4 a)``.
+
+    >>> import numpy as np
+    >>> from indicial.buffeting import white_noise_covariance
+    >>> float(white_noise_covariance(np.array([[-2.0]]), np.array([[1.0]]), 1.0)[0, 0])
+    0.125
+    """
+    from scipy.linalg import solve_continuous_lyapunov
+
+    P = solve_continuous_lyapunov(A, -0.5 * psd * (B @ B.T))
+    return 0.5 * (P + P.T)
+
+
+def _frequency_response(A, asm, f):
+    N = asm.n_coordinates
+    f = np.asarray(f, dtype=float)
+    lam, V = np.linalg.eig(A)
+    if np.linalg.cond(V) < 1e10:
+        Vi_B = np.linalg.solve(V, asm.B)
+        s = 2j * np.pi * f
+        return np.einsum("ik,fk,kj->fij", V[:N], 1.0 / (s[:, None] - lam[None, :]), Vi_B)
+    eye = np.eye(A.shape[0])
+    return np.stack([np.linalg.solve(2j * np.pi * fk * eye - A, asm.B)[:N] for fk in f])
+
+
+def frequency_response(structure, model, U: float, rho: float, f) -> np.ndarray:
+    """Frequency response of the aeroelastic system from its inputs to ``q``.
+
+    ``H(f) = [I 0] (i 2 pi f I - A(U))^-1 B`` of :func:`indicial.state_space` (inputs:
+    external generalised forces times ``force_signs``; a section: lift up, moment
+    nose-up), shape ``(n_f, N, N)``.
+
+    Examples
+    --------
+    A single-DoF oscillator: ``H(0) = 1 / k``.
+
+    >>> import numpy as np
+    >>> from indicial.structure import ModalStructure
+    >>> from indicial.buffeting import frequency_response
+    >>> st = ModalStructure([[2.0]], [[0.4]], [[50.0]], np.ones((1, 3, 1)), [1.0], B=1.0)
+    >>> complex(frequency_response(st, None, 1.0, 1.2, [0.0])[0, 0, 0]).real
+    0.02
+    """
+    from .loads import LoadModel
+    from .statespace import assemble
+
+    asm = assemble(structure, LoadModel() if model is None else model, rho)
+    U = _checks.positive("U", U)
+    return _frequency_response(asm.A(U), asm, _checks.non_negative_array("f", f))
+
+
+def white_noise_response(structure, model, U: float, rho: float, psd) -> np.ndarray:
+    """Covariance of ``q`` under white-noise inputs of one-sided PSD matrix ``psd`` per Hz.
+
+    The inputs are those of :func:`indicial.state_space`; ``psd`` (N x N, symmetric
+    positive semi-definite) [N^2/Hz]. The Lyapunov equation of the aeroelastic system.
+
+    Raises
+    ------
+    ValueError
+        If the system is unstable at ``U``, or ``psd`` has the wrong shape.
+    """
+    from .loads import LoadModel
+    from .statespace import assemble
+
+    asm = assemble(structure, LoadModel() if model is None else model, rho)
+    U = _checks.positive("U", U)
+    N = asm.n_coordinates
+    G = np.atleast_2d(_checks.finite_array("psd", psd))
+    if G.shape != (N, N):
+        raise ValueError(f"psd must be {N} x {N}, got shape {G.shape}")
+    A = asm.A(U)
+    if np.max(np.linalg.eigvals(A).real) >= 0:
+        raise ValueError(f"U = {U!r} m/s: the aeroelastic system is unstable")
+    lam, vec = np.linalg.eigh(0.5 * (G + G.T))
+    if lam.min() < -1e-12 * max(abs(lam).max(), 1e-300):
+        raise ValueError("psd must be positive semi-definite")
+    root = vec * np.sqrt(np.clip(lam, 0.0, None))
+    P = white_noise_covariance(A, asm.B @ root, 1.0)
+    return P[:N, :N]

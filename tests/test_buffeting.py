@@ -1,0 +1,305 @@
+"""Buffeting response three ways (spectral, Lyapunov covariance, time domain), one model.
+
+Independent references:
+* a single-DoF oscillator under white noise of one-sided PSD G0 per Hz has
+  sigma^2 = G0 / (8 zeta omega^3 m^2), i.e. pi S0 / (2 zeta omega^3 m^2) with S0 = G0 / (4 pi)
+  two-sided per rad/s (Crandall & Mark, Random Vibration in Mechanical Systems, 1963;
+  Newland, An Introduction to Random Vibrations, 3rd ed., Eq. 7.17);
+* the double span integral of a uniform mode with exponential coherence,
+  int_0^l int_0^l exp(-a |x - x'|) dx dx' = 2 (a l - 1 + exp(-a l)) / a^2 (closed form);
+* the quasi-steady load matrix of the IABSE TG3.1 benchmark (``conventions.json``);
+* the covariance method against the spectral method (a second method on the same model),
+  and the time domain within its sampling error: the relative standard error of an RMS
+  from a record of length T is sqrt(int S^2 df / T) / (2 sigma^2) (Bendat & Piersol,
+  Random Data, 4th ed., Sec. 8.2), S the one-sided response PSD.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from indicial import Section, kuessner, simulate, thin_airfoil
+from indicial.buffeting import (
+    Buffeting,
+    StaticCoefficients,
+    davenport_admittance,
+    frequency_response,
+    sears,
+    white_noise_response,
+)
+from indicial.structure import ModalStructure
+from indicial.turbulence import Turbulence, synthesize
+
+SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "iabse-tg31"
+
+#: IABSE TG3.1 step 1.1a (section-models.json): m, I, f, damping 0.3 %, B = 31 m, rho 1.22
+SECTION_11A = Section(22740, 2.47e6, 0.1, 0.278, 0.003, 0.003, 31.0)
+FLAT = StaticCoefficients(dCl=2 * np.pi, dCm=np.pi / 2)
+TURB_11A = Turbulence(Iu=0.0, Iw=0.05, Lu=200.0, Lw=20.0)
+
+
+# --------------------------------------------------------------------------- SDOF
+
+
+M1, F1, Z1, G0 = 2.0e3, 0.5, 0.02, 4.0e4  # kg, Hz, -, N^2/Hz
+
+
+def _sdof():
+    return ModalStructure.from_modes([0.0, 1.0], np.array([[[0.0, 0.0], [1.0, 1.0], [0.0, 0.0]]]),
+                                     [F1], Z1, [M1], B=1.0)
+
+
+def _closed_form():
+    return G0 / (8 * Z1 * (2 * np.pi * F1) ** 3 * M1**2)
+
+
+def test_sdof_white_noise_spectral_and_covariance_equal_the_closed_form():
+    st = _sdof()
+    var = _closed_form()
+    # spectral: |H|^2 G0 on a grid clustered at the resonance (tan map), tail beyond 200 f1
+    # (G0 / (3 m^2 (2 pi)^4 f^3)) added
+    theta = np.linspace(-np.pi / 2, np.pi / 2, 4003)[1:-1] * 0.9999
+    f = np.unique(np.r_[0.0, np.geomspace(1e-4, 200 * F1, 2000), F1 + Z1 * F1 * np.tan(theta)])
+    f = f[(f >= 0) & (f <= 200 * F1)]
+    H = frequency_response(st, None, 10.0, 1.2, f)[:, 0, 0]
+    spec = np.trapezoid(np.abs(H) ** 2 * G0, f) + G0 / (3 * M1**2 * (2 * np.pi) ** 4 * f[-1] ** 3)
+    assert spec == pytest.approx(var, rel=1e-4)
+    cov = white_noise_response(st, None, 10.0, 1.2, [[G0]])[0, 0]
+    assert cov == pytest.approx(var, rel=1e-10)
+
+
+def test_sdof_white_noise_time_domain_within_its_sampling_error():
+    st = _sdof()
+    var = _closed_form()
+    dt, T = 0.02, 4000.0
+    n = int(T / dt)
+    rng = np.random.default_rng(3)
+    nf = n // 2 + 1
+    coef = np.sqrt(G0 / T) * (rng.standard_normal(nf) + 1j * rng.standard_normal(nf))
+    coef[0] = 0.0
+    force = synthesize(coef[None], n)  # one-sided PSD G0 up to the Nyquist frequency
+    assert np.var(force) == pytest.approx(G0 / (2 * dt), rel=0.02)
+    reps = 2  # the forcing is periodic: the second period is the steady state
+    res = simulate(st, _null(), 10.0, 1.2, reps * T - dt, dt,
+                   forces=np.tile(force, (1, reps))[:, : reps * n])
+    q = res.q[0, -n:]
+    rms = np.sqrt(np.mean(q**2))
+    # sampling error of the RMS: sqrt(int S^2 df / T) / (2 sigma^2), S = G0 |H|^2
+    f = np.geomspace(1e-3, 20.0, 20000)
+    S = G0 * np.abs(frequency_response(st, None, 10.0, 1.2, f)[:, 0, 0]) ** 2
+    se = math.sqrt(np.trapezoid(S**2, f) / T) / (2 * var)
+    assert se < 0.05
+    assert abs(rms / math.sqrt(var) - 1) < 3 * se
+
+
+def _null():
+    from indicial import LoadModel
+
+    return LoadModel()
+
+
+# --------------------------------------------------------------------------- forces
+
+
+def test_load_matrix_is_the_benchmarks_with_the_moment_nose_up():
+    # conventions.json: [[2 D/B Cd, D/B dCd - Cl], [2 Cl, dCl + D/B Cd], [-2 B Cm, -B dCm]]
+    # with its moment rx nose-down; the library's moment is nose-up
+    B, D = 31.0, 4.0
+    c = StaticCoefficients(Cd=0.59675, dCd=2.0925, Cl=0.067, dCl=4.37, Cm=0.028, dCm=1.17, D=D)
+    bench = np.array([[2 * D / B * c.Cd, D / B * c.dCd - c.Cl],
+                      [2 * c.Cl, c.dCl + D / B * c.Cd],
+                      [-2 * B * c.Cm, -B * c.dCm]])
+    np.testing.assert_allclose(c.matrix(B), bench * np.array([[1], [1], [-1]]), rtol=1e-14)
+
+
+def test_admittances_limits():
+    # Davenport: chi(0) = 1, its series 1 - 7x/3 at small x, 2/(7x) at large x
+    assert float(davenport_admittance(0.0)) == 1.0
+    y = 7e-3  # 1 - y/3 + y^2/12 - y^3/60
+    assert float(davenport_admittance(1e-3)) == pytest.approx(1 - y / 3 + y**2 / 12 - y**3 / 60,
+                                                              rel=1e-10)
+    assert float(davenport_admittance(100.0)) == pytest.approx(2 / 700 * (1 - 1 / 700), rel=1e-9)
+    # Sears: S(0) = 1; |S| sqrt(2 pi k) -> 1 at large k (Sears 1941); Kuessner's function's
+    # transfer (Sears & Sparks' two-exponential approximation) within 0.05 of |S| for k <= 1
+    assert abs(complex(sears(0.0)) - 1) < 1e-12
+    assert abs(complex(sears(50.0))) * math.sqrt(2 * np.pi * 50) == pytest.approx(1, abs=2e-3)
+    k = np.linspace(0.01, 1.0, 30)
+    assert np.max(np.abs(np.abs(kuessner().transfer(k)) - np.abs(sears(k)))) < 0.05
+
+
+def test_span_double_integral_of_a_uniform_mode_has_the_closed_form():
+    # one uniform heave mode over l = 400 m, 41 nodes; w gusts only, quasi-steady lift slope
+    l, n = 400.0, 41
+    x = np.linspace(0.0, l, n)
+    shapes = np.zeros((1, 3, n))
+    shapes[0, 1] = 1.0
+    st = ModalStructure.from_modes(x, shapes, [0.2], 0.005, [1e7], B=31.0)
+    turb = Turbulence(Iu=0.0, Iw=0.05, Lu=200.0, Lw=20.0, Cw=6.5)
+    U, f = 30.0, np.array([0.05, 0.2, 1.0])
+    a = 6.5 * f / U
+    dbl = 2 * (a * l - 1 + np.exp(-a * l)) / a**2
+    expected = (0.5 * 1.22 * U * 31.0 * 5.0) ** 2 * turb.psd("w", f, U) * dbl
+    err = {}
+    for parts in (2, 4, 8):
+        buf = Buffeting(st, None, 1.22, StaticCoefficients(dCl=5.0), turb, gauss=2,
+                        subdivide=parts)
+        err[parts] = buf.load_psd(f, U)[:, 0, 0] / expected - 1
+    # the kink of the coherence at zero separation: second order in the part length
+    np.testing.assert_allclose(err[4] / err[8], 4.0, rtol=0.02)
+    assert np.all(np.abs(err[8]) < 2e-3)  # 1.25 m parts, coherence length 4.6 m at 1 Hz
+    full = Buffeting(st, None, 1.22, StaticCoefficients(dCl=5.0), turb).load_psd([0.0], U)
+    assert full[0, 0, 0] == pytest.approx(
+        (0.5 * 1.22 * U * 31.0 * 5.0) ** 2 * turb.psd("w", 0.0, U) * l * l, rel=1e-12)
+
+
+# --------------------------------------------------------------------------- section
+
+
+ADMITTANCES = ["none", "davenport", "sears", kuessner()]
+
+
+@pytest.mark.parametrize("admittance", ADMITTANCES, ids=["none", "davenport", "sears", "kuessner"])
+def test_section_covariance_equals_spectral_within_1_percent(admittance):
+    buf = Buffeting(SECTION_11A, thin_airfoil(), 1.22, FLAT, TURB_11A, admittance=admittance)
+    U = 45.0
+    spec = buf.spectral(U)
+    cov = buf.covariance(U)
+    assert cov.info["filter_error"] <= 0.02
+    assert cov.info["coherence_error"] == 0.0
+    for name in ("vertical", "torsion"):
+        assert cov.rms[name] == pytest.approx(spec.rms[name], rel=0.01), name
+    # the Lyapunov solution itself: the spectral integral of the covariance model's own
+    # load spectrum (its filters) gives the same RMS to the quadrature's accuracy
+    f = spec.f
+    own = buf._spectral_from(U, f, buf.covariance_load_psd(f, U), None)
+    for name in ("vertical", "torsion"):
+        assert cov.rms[name] == pytest.approx(own.rms[name], rel=2e-3), name
+
+
+def test_section_3dof_with_u_and_w_covariance_equals_spectral():
+    from indicial.structure import Section3
+
+    # IABSE TG3.1 step 1.1c structure and static coefficients (section-models.json), with
+    # a quasi-steady self-excited model (no memory) and Davenport's admittance
+    st = Section3(22740, 2.47e6, 0.052, 0.1, 0.278, 0.003, 0.003, 0.003, 31.0)
+    c = StaticCoefficients(Cd=0.59675, dCd=2.0925, Cl=0.067, dCl=4.37, Cm=0.028, dCm=1.17, D=4.0)
+    turb = Turbulence(Iu=0.1, Iw=0.05, Lu=200.0, Lw=20.0)
+    buf = Buffeting(st, thin_airfoil(), 1.22, c, turb, admittance="davenport")
+    spec, cov = buf.spectral(30.0), buf.covariance(30.0)
+    assert set(spec.rms) >= {"lateral", "vertical", "torsion"}
+    for name in ("lateral", "vertical", "torsion"):
+        assert cov.rms[name] == pytest.approx(spec.rms[name], rel=0.01), name
+
+
+def test_section_time_domain_within_its_sampling_error():
+    buf = Buffeting(SECTION_11A, thin_airfoil(), 1.22, FLAT, TURB_11A, admittance="davenport")
+    U = 45.0
+    cov = buf.covariance(U)
+    res = buf.time(U, duration=3600.0, seed=11)
+    for name in ("vertical", "torsion"):
+        se = res.info["rms_standard_error"][name]
+        assert 0 < se < 0.05
+        assert abs(res.rms[name] / cov.rms[name] - 1) < 3 * se + 0.01, name
+    # reproducible
+    again = buf.time(U, duration=3600.0, seed=11)
+    assert again.rms == res.rms
+
+
+# --------------------------------------------------------------------------- bridge
+
+
+def _two_mode_bridge():
+    l, n = 600.0, 31
+    x = np.linspace(0.0, l, n)
+    shapes = np.zeros((2, 3, n))
+    shapes[0, 1] = np.sin(np.pi * x / l)  # first vertical mode
+    shapes[1, 2] = np.sin(np.pi * x / l)  # first torsion mode [rad]
+    return ModalStructure.from_modes(x, shapes, [0.15, 0.35], 0.005, [8e6, 6e8], B=31.0)
+
+
+def test_bridge_covariance_and_spectral_agree_within_the_reported_errors():
+    st = _two_mode_bridge()
+    buf = Buffeting(st, thin_airfoil(), 1.22, FLAT, Turbulence(0.1, 0.05, 200.0, 20.0),
+                    admittance="none")
+    U = 30.0
+    spec = buf.spectral(U, nodes=[300.0, 160.0])
+    cov = buf.covariance(U, nodes=[300.0, 160.0])
+    assert set(spec.rms) == {"vertical@300", "torsion@300", "vertical@160", "torsion@160",
+                             "q:q1", "q:q2"}
+    err = cov.info["coherence_error"]
+    assert 0 <= err < 0.1
+    for name in ("vertical@300", "torsion@300"):
+        # the RMS error is at most about half the load-spectrum error, plus the filter's
+        assert cov.rms[name] == pytest.approx(spec.rms[name], rel=0.5 * err + 0.01), name
+    # a node of a half-sine mode: sin(pi 160 / 600) of midspan
+    assert spec.rms["vertical@160"] == pytest.approx(
+        spec.rms["vertical@300"] * math.sin(np.pi * 160 / 600), rel=1e-9)
+
+
+def test_bridge_span_integral_converges_and_lumping_overestimates():
+    st = _two_mode_bridge()
+    turb = Turbulence(0.1, 0.05, 200.0, 20.0)
+    f, U = np.array([0.15, 0.35]), 30.0
+    q = {p: Buffeting(st, None, 1.22, FLAT, turb, gauss=2, subdivide=p).load_psd(f, U)
+         for p in (2, 4, 8, 16)}
+    lumped = Buffeting(st, None, 1.22, FLAT, turb, gauss=0).load_psd(f, U)
+    diag = (slice(None), [0, 1], [0, 1])
+    e4, e8 = q[4][diag] / q[16][diag] - 1, q[8][diag] / q[16][diag] - 1
+    assert np.all(np.abs(e8) < np.abs(e4)) and np.all(np.abs(e8) < 2e-3)
+    assert np.all(lumped[diag] > 1.03 * q[16][diag])  # nodes 20 m apart taken coherent
+
+
+def test_bridge_time_domain_within_its_sampling_error():
+    st = _two_mode_bridge()
+    buf = Buffeting(st, None, 1.22, FLAT, Turbulence(0.1, 0.05, 200.0, 20.0), gauss=2)
+    U = 20.0
+    spec = buf.spectral(U, nodes=[300.0])
+    res = buf.time(U, nodes=[300.0], duration=2400.0, dt=0.2, seed=5)
+    for name in ("vertical@300", "torsion@300"):
+        se = res.info["rms_standard_error"][name]
+        assert abs(res.rms[name] / spec.rms[name] - 1) < 3 * se + 0.01, name
+
+
+# --------------------------------------------------------------------------- bad input
+
+
+def test_bad_input_names_the_parameter():
+    buf = Buffeting(SECTION_11A, thin_airfoil(), 1.22, FLAT, TURB_11A)
+    with pytest.raises(ValueError, match="band.*does not cover the modes"):
+        buf.spectral(30.0, band=(0.2, 1.0))
+    with pytest.raises(ValueError, match="band.*does not cover the modes"):
+        buf.covariance(30.0, band=(0.001, 0.2))
+    with pytest.raises(ValueError, match="unstable"):
+        buf.spectral(120.0)  # above the 1.1a flutter speed (77 m/s)
+    with pytest.raises(ValueError, match="static coefficients missing.*dCm"):
+        Buffeting(SECTION_11A, None, 1.22, {"Cd": 0, "dCd": 0, "Cl": 0, "dCl": 6.28, "Cm": 0},
+                  TURB_11A)
+    with pytest.raises(ValueError, match="coefficients"):
+        Buffeting(SECTION_11A, None, 1.22, None, TURB_11A)
+    with pytest.raises(ValueError, match="admittance"):
+        Buffeting(SECTION_11A, None, 1.22, FLAT, TURB_11A, admittance="liepmann")
+    with pytest.raises(ValueError, match="order too low"):
+        Buffeting(SECTION_11A, None, 1.22, FLAT, TURB_11A, admittance="davenport").covariance(
+            30.0, max_order=2)
+    with pytest.raises(ValueError, match="nodes"):
+        Buffeting(_two_mode_bridge(), None, 1.22, FLAT, TURB_11A).spectral(30.0, nodes=[700.0])
+    with pytest.raises(ValueError, match="U"):
+        buf.spectral(-5.0)
+    with pytest.raises(ValueError, match="method"):
+        buf.run(30.0, "montecarlo")
+
+
+@pytest.mark.skipif(not SHARED.is_dir(), reason="needs ../shared/data/iabse-tg31")
+def test_iabse_section_inputs_match_the_benchmark_file():
+    import json
+
+    data = json.loads((SHARED / "section-models.json").read_text())["11a"]
+    assert data["masses"] == [SECTION_11A.m, SECTION_11A.I]
+    assert data["f_Hz"] == [SECTION_11A.f_heave, SECTION_11A.f_torsion]
+    sc = data["static_coefficients"]
+    assert (sc["dCl"], sc["dCm"]) == (FLAT.dCl, FLAT.dCm)
+    assert (data["wind"]["Iw"], data["wind"]["Lwx"]) == (TURB_11A.Iw, TURB_11A.Lw)
