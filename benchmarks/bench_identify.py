@@ -14,15 +14,20 @@ and fitted with 1, 2 and 3 groups per function by two methods:
 
 * ``derivatives``: ``fit_indicial(data, groups)``, the derivatives alone;
 * ``flutter``: ``fit_indicial(data, groups, section=..., rho=1.25, U_range=(80, 400))``,
-  flutter-weighted and checked against p-k on the data.
+  flutter-weighted and checked against p-k on the data;
+* ``extended`` (one group only): ``fit_general`` with issue 11's extended one-group
+  model (each of the paper's four terms with its own slope and one group, plus a
+  memoryless ``b alpha'/U`` and a heave added-mass coefficient per force), as
+  ``flutter``.
 
 for two structures: the heavy section of issue 11 (m = 90960 kg/m, I = 9.88e6 kg m^2/m,
 f = 0.1 / 0.278 Hz, zeta = 0.003, B = 31 m; flutter at U/(fB) = 11-24) and the light
 section of ``tests/test_identify.py`` (m = 15000 kg/m, I = 1.2e6 kg m^2/m, f = 0.14 /
 0.35 Hz, zeta = 0.005; flutter at U/(fB) = 6-9, near the bottom of the data). The
-reference onset is ``eigen_flutter(section, data, 1.25, U_min, U_max)`` with
-(80, 400) m/s for the heavy section (as in the issue) and eigen_flutter's default range
-(where both branches' reduced velocities are inside the data) for the light one. For each structure, group count and method it prints the distribution of
+reference onset is ``eigen_flutter(section, data, 1.25, U_min, U_max)`` with (80, 400)
+m/s for the heavy section (as in the issue) and eigen_flutter's default range (where
+both branches' reduced velocities are inside the data) for the light one. For each
+structure, group count and method it prints the distribution of
 ``|U_model / U_p-k - 1|`` over the series with a reference onset (median, worst,
 within 2 % and 5 %), how many fits have onset flags (``FitResult.onset_flags``; for
 ``derivatives`` the same check run afterwards), how many onsets of the wrong kind,
@@ -30,9 +35,10 @@ branch or frequency went unflagged where p-k on the data has an onset (must be 0
 many model onsets are reported unflagged where p-k on the data has none to compare
 with (it found no onset but the same branch unstable somewhere in its sweep, e.g.
 already at the lowest wind speed: unverified, not confirmed), how many fits converged,
-and the median and largest time per fit (the checks included for ``flutter``). Targets with 2 groups
-(flutter method, heavy section): every series with a reference onset within 5 %,
-median under 1.5 %, none unflagged of the wrong branch, median time under 0.5 s.
+and the median and largest time per fit (the checks included for ``flutter`` and
+``extended``). Targets with 2 groups (flutter method, heavy section): every series
+with a reference onset within 5 %, median under 1.5 %, none unflagged of the wrong
+branch, median time under 0.5 s.
 
 Usage: ``python benchmarks/bench_identify.py [--repeat N] [--json FILE] [--skip-paper]``
 """
@@ -49,9 +55,14 @@ import numpy as np
 
 from indicial import FlutterDerivatives, Section, eigen_flutter, flutter_onset, presets
 from indicial.conventions import to_scanlan
-from indicial.identify import _check_onset, fit_indicial
+from indicial.identify import _check_onset, fit_general, fit_indicial
 
 TARGET = 2.0  # s, median (issue 4)
+#: issue 11's extended one-group model: the paper's four terms (one slope each), one
+#: memoryless b alpha'/U and one heave added-mass coefficient per force
+EXTENDED_TERMS = {(f, i): 1 for f in ("lift", "moment") for i in ("heave_velocity", "torsion")}
+EXTENDED_DIRECT = (("lift", "torsion_velocity"), ("moment", "torsion_velocity"))
+EXTENDED_RATE = (("lift", "heave_velocity"), ("moment", "heave_velocity"))
 RHO = 1.25
 NAMES = ("H1", "H2", "H3", "H4", "A1", "A2", "A3", "A4")
 LANGENUEN = Path(__file__).resolve().parents[2] / "shared" / "data" / "langenuen-ntnu"
@@ -141,15 +152,19 @@ def run_langenuen(groups=(1, 2, 3)) -> list[dict]:
         refs = [eigen_flutter(section, fd, RHO, U_min=U_min, U_max=U_max) for _, fd in series]
         fit_indicial(series[0][1], 2, section=section, rho=RHO)  # warm-up
         for g in groups:
-            for method in ("derivatives", "flutter"):
+            for method in ("derivatives", "flutter") + (("extended",) if g == 1 else ()):
                 errors, times, flagged, unflagged_wrong, converged = [], [], 0, 0, 0
                 unverified = 0
                 worst_case = ("", 0.0)
                 for (label, fd), ref in zip(series, refs):
                     t0 = time.perf_counter()
+                    U_range = None if U_min is None else (U_min, U_max)
                     if method == "flutter":
-                        fit = fit_indicial(fd, g, section=section, rho=RHO,
-                                           U_range=None if U_min is None else (U_min, U_max))
+                        fit = fit_indicial(fd, g, section=section, rho=RHO, U_range=U_range)
+                        onset, flags = fit.onset, fit.onset_flags
+                    elif method == "extended":
+                        fit = fit_general(fd, EXTENDED_TERMS, EXTENDED_DIRECT, EXTENDED_RATE,
+                                          section=section, rho=RHO, U_range=U_range)
                         onset, flags = fit.onset, fit.onset_flags
                     else:
                         fit = fit_indicial(fd, g)
