@@ -20,9 +20,15 @@ twisted, at a wind speed below flutter):
   finite and clear of subnormal numbers): time and peak memory, and the floor, the
   plain recursion's ``n^2`` multiply-adds per step done as one BLAS product.
 
-All heavy imports happen inside the functions, so that ``run`` can ask OpenBLAS for
-one thread (``--blas-threads``) before NumPy is loaded: on a loaded machine a
-threaded BLAS makes the small matrix products of both solvers many times slower.
+* BLAS threads: the 20 s streamlined simulation and a 10^6-step stream, each setting
+  in a fresh process - the pools' default threads and ``OPENBLAS_NUM_THREADS=1`` -
+  with the library's own thread control (:mod:`indicial._threads`, the default) and
+  without it (``set_blas_threads(None)``, for reference).
+
+All heavy imports happen inside the functions, so that ``run`` can still set
+``--blas-threads`` in the environment before NumPy is loaded (by default it leaves
+the environment alone: the library limits its own kernels to one thread, so a user's
+default setting is what is measured).
 """
 
 from __future__ import annotations
@@ -62,9 +68,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="steps of the streamed run (default 1e7)")
     parser.add_argument("--convergence-t-end", type=float, default=0.5,
                         help="length of the dt-convergence runs [s] (default 0.5)")
-    parser.add_argument("--blas-threads", type=int, default=1,
-                        help="OpenBLAS/OpenMP threads, set before NumPy is imported "
-                             "(0: leave the environment alone) (default 1)")
+    parser.add_argument("--blas-threads", type=int, default=0,
+                        help="OpenBLAS/OpenMP threads, set in the environment before NumPy "
+                             "is imported (0: leave the environment alone; the library "
+                             "limits its own kernels either way) (default 0)")
+    parser.add_argument("--blas-repeat", type=int, default=15,
+                        help="repeats of the BLAS-threads comparison, each setting in a "
+                             "fresh process (0: skip it) (default 15)")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     parser.add_argument("--out", default=None,
                         help=f"folder to write {RESULT_FILE} to")
@@ -151,7 +161,8 @@ def fit_exponent(n, values, min_points: int = MIN_FIT_POINTS) -> float | None:
 def benchmark(case_key: str = "streamlined", U: float = 11.69, dt: float = 1e-3,
               lengths=LENGTHS, budget: float = 300.0, repeat: int = 5,
               peer_steps: int = 10**6, stream_steps: int = 10**7,
-              convergence_t_end: float = 0.5, progress: Progress | None = None) -> dict:
+              convergence_t_end: float = 0.5, progress: Progress | None = None,
+              blas_repeat: int = 15) -> dict:
     """Run every measurement and return the results as a JSON-ready dict.
 
     Parameters are those of the command line (see :func:`add_arguments`).
@@ -311,6 +322,7 @@ def benchmark(case_key: str = "streamlined", U: float = 11.69, dt: float = 1e-3,
     import control
     import scipy
 
+    blas = blas_comparison(blas_repeat, min(stream_steps, 10**6)) if blas_repeat > 0 else None
     return {
         "config": {
             "case": case_key, "description": case.description, "U": U, "dt": dt, "rho": rho,
@@ -328,6 +340,7 @@ def benchmark(case_key: str = "streamlined", U: float = 11.69, dt: float = 1e-3,
         "peer": peer,
         "streaming": streaming,
         "convergence": convergence,
+        "blas_threads": blas,
     }
 
 
@@ -360,6 +373,68 @@ def _peer(sec, model, U, rho, dt, n) -> dict:
                                     zip(("y", "alpha", "lift", "moment"), diff)},
         "inputs": "seeded N(0,1) lift [N/m] and N(0, 0.05^2) moment [N m/m], first-order hold",
     }
+
+
+#: the snippet timed in a fresh process per BLAS setting (the environment decides the
+#: pools' threads at import); prints JSON
+_BLAS_SNIPPET = r"""
+import json, statistics, sys, time
+from indicial import _threads, presets
+from indicial.response import simulate, stream
+repeat, steps = int(sys.argv[1]), int(sys.argv[2])
+sec, model = presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL
+x0 = (0.0, 0.01, 0.0, 0.0)
+def med(fn):
+    fn()
+    ts = []
+    for _ in range(repeat):
+        t0 = time.perf_counter(); fn(); ts.append(time.perf_counter() - t0)
+    return statistics.median(ts)
+def sim():
+    simulate(sec, model, 11.69, 1.25, 20.0, 1e-3, x0)
+def streamed():
+    for piece in stream(sec, model, 15.25, 1.25, steps * 1e-3, 1e-3, x0, chunk=1 << 13):
+        pass
+out = {"pools": [p["num_threads"] for p in _threads.info()]}
+out["simulate_20s"] = med(sim)
+out["stream"] = med(streamed)
+_threads.set_blas_threads(None)
+out["simulate_20s_uncontrolled"] = med(sim)
+out["stream_uncontrolled"] = med(streamed)
+print(json.dumps(out))
+"""
+
+
+def blas_comparison(repeat: int = 15, stream_steps: int = 10**6) -> dict:
+    """The 20 s streamlined simulation (and a stream) under both BLAS settings.
+
+    Each setting runs in a fresh process: ``single`` with ``OPENBLAS_NUM_THREADS=1``
+    (and OMP/MKL), ``default`` with those variables removed (the pools' default
+    threads, what a user gets). In each, the library's own thread control (the
+    default) and, for reference, with it switched off (``set_blas_threads(None)``).
+    """
+    import json as _json
+    import subprocess
+
+    out = {}
+    for name in ("default", "single"):
+        env = {k: v for k, v in os.environ.items()
+               if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
+                            "INDICIAL_BLAS_THREADS")}
+        if name == "single":
+            env.update(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
+        proc = subprocess.run([sys.executable, "-c", _BLAS_SNIPPET, str(repeat),
+                               str(stream_steps)], env=env, capture_output=True, text=True,
+                              check=True)
+        out[name] = _json.loads(proc.stdout.strip().splitlines()[-1])
+    d, s1 = out["default"], out["single"]
+    out["simulate_ratio_default_over_single"] = d["simulate_20s"] / s1["simulate_20s"]
+    out["stream_ratio_default_over_single"] = d["stream"] / s1["stream"]
+    out["simulate_ratio_uncontrolled_over_single"] = \
+        d["simulate_20s_uncontrolled"] / s1["simulate_20s"]
+    out["stream_steps"] = stream_steps
+    out["repeat"] = repeat
+    return out
 
 
 def _table(res: dict) -> str:
@@ -436,6 +511,20 @@ def _table(res: dict) -> str:
         name = c["integrator"] + ("" if c["beta"] is None else f" b={c['beta']:.3g}")
         lines.append(f"{name:>16} {c['dt']:>10.4g} {c['steps']:>7} {c['max_difference']:>10.3g} "
                      f"{fmt(c['ratio_to_previous'], '6.3g')}")
+    b = res.get("blas_threads")
+    if b:
+        d, s1 = b["default"], b["single"]
+        lines += [
+            "",
+            f"BLAS threads (medians of {b['repeat']}, a fresh process each): 20 s simulation "
+            f"{1e3 * d['simulate_20s']:.3g} ms with the pools' default threads "
+            f"{d['pools']} vs {1e3 * s1['simulate_20s']:.3g} ms with OPENBLAS_NUM_THREADS=1 "
+            f"(ratio {b['simulate_ratio_default_over_single']:.2f}; without the library's "
+            f"thread control {1e3 * d['simulate_20s_uncontrolled']:.3g} ms, ratio "
+            f"{b['simulate_ratio_uncontrolled_over_single']:.2f}); {b['stream_steps']} "
+            f"streamed steps {d['stream']:.3g} s vs {s1['stream']:.3g} s "
+            f"(ratio {b['stream_ratio_default_over_single']:.2f})",
+        ]
     return "\n".join(lines)
 
 
@@ -454,7 +543,8 @@ def run(args: argparse.Namespace) -> int:
     out = None if args.out is None else _files.output_dir(args.out)
     progress = Progress(1, enabled=not args.no_progress)
     res = benchmark(args.case, args.U, args.dt, lengths, args.budget, args.repeat,
-                    args.peer_steps, args.stream_steps, args.convergence_t_end, progress)
+                    args.peer_steps, args.stream_steps, args.convergence_t_end, progress,
+                    args.blas_repeat)
     res["config"]["blas_threads_set_by_bench"] = applied
     if out is not None:
         _files.write_json(out / RESULT_FILE, res)

@@ -17,7 +17,7 @@ from indicial import cli
 from indicial.bench import Progress, benchmark, fit_exponent
 
 TINY = dict(lengths=(200, 400, 800), budget=30.0, repeat=2, peer_steps=3000,
-            stream_steps=20000, convergence_t_end=0.05)
+            stream_steps=20000, convergence_t_end=0.05, blas_repeat=1)
 
 
 @pytest.fixture(scope="module")
@@ -62,9 +62,22 @@ def test_streaming_record(result):
     assert s["plain_recursion_multiply_adds_per_step"] == 64
 
 
+def test_both_blas_settings_are_reported(result):
+    b = result["blas_threads"]
+    assert b["single"]["pools"] and set(b["single"]["pools"]) == {1}
+    for setting in ("default", "single"):
+        for key in ("simulate_20s", "stream", "simulate_20s_uncontrolled"):
+            assert b[setting][key] > 0
+    assert b["simulate_ratio_default_over_single"] == pytest.approx(
+        b["default"]["simulate_20s"] / b["single"]["simulate_20s"])
+    from indicial.bench import _table
+
+    assert "OPENBLAS_NUM_THREADS=1" in _table(result)
+
+
 def test_budget_skips_the_history_solver_with_a_reason():
     res = benchmark("bluff-1", 5.0, 1e-3, lengths=(100, 20000), budget=1e-3, repeat=1,
-                    peer_steps=100, stream_steps=100, convergence_t_end=0.01)
+                    peer_steps=100, stream_steps=100, convergence_t_end=0.01, blas_repeat=0)
     first, second = res["lengths"]
     assert first["history_time"] is not None
     assert second["history_time"] is None and "budget" in second["history_skipped"]
@@ -91,7 +104,7 @@ def test_progress_bar_writes_to_its_stream():
 def test_cli_writes_json(tmp_path, capsys):
     argv = ["bench", "--lengths", "100,200", "--repeat", "1", "--peer-steps", "200",
             "--stream-steps", "200", "--convergence-t-end", "0.01", "--budget", "10",
-            "--json", "--out", str(tmp_path), "--no-progress"]
+            "--json", "--out", str(tmp_path), "--no-progress", "--blas-repeat", "0"]
     assert cli.main(argv) == 0
     printed = json.loads(capsys.readouterr().out)
     written = json.loads((tmp_path / "bench_time_domain.json").read_text())
@@ -102,7 +115,8 @@ def test_cli_writes_json(tmp_path, capsys):
 def test_cli_table(capsys):
     """Two lengths fit any growth law exactly: the table says so instead of an exponent."""
     argv = ["bench", "--lengths", "100,200", "--repeat", "1", "--peer-steps", "100",
-            "--stream-steps", "100", "--convergence-t-end", "0.01", "--no-progress"]
+            "--stream-steps", "100", "--convergence-t-end", "0.01", "--no-progress",
+            "--blas-repeat", "0"]
     assert cli.main(argv) == 0
     out = capsys.readouterr().out
     assert "growth exponents: too few lengths to fit (2; give at least 3" in out
