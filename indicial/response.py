@@ -21,7 +21,23 @@ block-Toeplitz product; the block start states obey the same recurrence with
 ``Phi^L``, solved the same way, recursively; the recorded outputs are formed per
 block directly from the start states. The cost is a few hundred multiply-adds per
 step done by BLAS (64 for the free response of an 8-state model), with rounding
-errors like those of the plain recursion (the tests hold it to 1e-12 of it).
+errors like those of the plain recursion (the tests hold it to 1e-12 of it). The
+block starts are solved in factored form (block sums by Horner's rule, then the plain
+recursion across all blocks at once: ``2 n^2`` per step, never an ``(L n)^2`` product).
+
+From :data:`MODAL_MIN` states on (a bridge with lag states) the recurrence runs in
+modal coordinates instead, ``Phi = V diag(lambda) V^-1``: per piece of steps the
+inputs are projected (one product), the diagonal recursion is O(n) per step and the
+outputs are one product - the floor of any method producing the same outputs. Where
+the modal basis is ill-conditioned (condition number above :data:`MODAL_COND_MAX`,
+a nearly defective ``Phi``), the dense form is used and a
+:class:`DenseFallbackWarning` says so. Either way the outputs are written into one
+preallocated record, and states below 1e-250 are flushed to zero between pieces, so
+that a decaying response never runs on in (slow) subnormal arithmetic.
+
+The small dense kernels (``expm``, the blocked products) run with one BLAS thread in
+both NumPy's and SciPy's pools (:mod:`indicial._threads`; ``INDICIAL_BLAS_THREADS`` or
+``indicial._threads.set_blas_threads`` to change it).
 
 :func:`stream` yields the response chunk by chunk (bounded memory for any length);
 :func:`simulate` returns the whole record (optionally every ``keep_every``-th
@@ -604,6 +620,7 @@ def stream(
     keep = _check_keep_every(keep_every)
     chunk = _check_chunk(chunk)
     disc = discretise(st, model, U, rho, dt, hold)
+    _checks.at_rest(x, f, stacklevel=4)
     return _stream(disc, float(U), n_steps, x, f, keep, chunk)
 
 
@@ -827,4 +844,5 @@ def simulate(
     f = check_forces(forces, n_steps + 1, st)
     keep = _check_keep_every(keep_every)
     disc = discretise(st, model, U, rho, dt, hold)
+    _checks.at_rest(x, f)
     return _record(disc, float(U), n_steps, x, f, keep)
