@@ -174,6 +174,11 @@ class FitResult:
     onset_std: float | None = None
     sensitivity: object = None
 
+    def __repr__(self) -> str:
+        from ._repr import fit_result
+
+        return fit_result(self)
+
     @property
     def max_residual(self) -> float:
         """The largest relative residual over the eight derivatives [-]."""
