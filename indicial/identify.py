@@ -473,6 +473,9 @@ def _with_flags(fit: FitResult) -> FitResult:
     """The fit with the flagged parameters, by reason, after the optimiser's message."""
     flags = fit.flags
     extra = ""
+    if not fit.converged:
+        extra += ("; NOT CONVERGED: the best start stopped on its evaluation budget "
+                  "(max_nfev) before its tolerances - raise max_nfev, and check the fit")
     for reason in _REASONS:
         names = [k for k, r in flags.items() if r == reason]
         if names:

@@ -213,6 +213,7 @@ def test_max_nfev_limits_every_start():
                            max_nfev=3)
         assert fit.n_evaluations <= n_starts * (1 + 2 * 3)
         assert not fit.converged and "maximum number of function evaluations" in fit.message
+        assert "NOT CONVERGED" in fit.message and "raise max_nfev" in fit.message
     # a budget larger than the screening one lets the best start go on to convergence
     fit = fit_indicial(data, groups_of(presets.BLUFF_MODEL_2), n_starts=4, max_nfev=500)
     assert fit.converged and fit.max_residual < 1e-6
