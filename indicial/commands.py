@@ -20,9 +20,12 @@ import csv
 import io
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
+
+from . import _checks
 
 FLUTTER_METHODS = ("state-space", "p-k", "both")
 
@@ -663,8 +666,10 @@ def run_simulate(args: argparse.Namespace) -> int:
                           f"{n_steps} steps of {settings['dt']:g} s{cost}")
     t0 = time.perf_counter()
     keep = {"keep_every": settings["keep_every"]} if settings["keep_every"] != 1 else {}
-    r = simulate(case.section, case.model, settings["U"], rho, settings["t_end"],
-                 settings["dt"], x0=settings["x0"], method=settings["method"], **keep)
+    with warnings.catch_warnings():  # the command has said so already, in one line
+        warnings.simplefilter("ignore", _checks.AtRestWarning)
+        r = simulate(case.section, case.model, settings["U"], rho, settings["t_end"],
+                     settings["dt"], x0=settings["x0"], method=settings["method"], **keep)
     elapsed = time.perf_counter() - t0
     _check_finite(r, case, settings)
     _progress("simulate", f"done in {elapsed:.2f} s; writing")

@@ -214,6 +214,7 @@ class FlutterDerivatives:
         Raises as :meth:`values`.
         """
         x = _checks.positive_array("U_red", U_red)
+        extrapolate = _checks.flag("extrapolate", extrapolate)
         lo, hi = self.U_red_range
         if not extrapolate:
             bad = ~((x >= lo) & (x <= hi))

@@ -334,7 +334,7 @@ def simulate_history(
     check_history(t_end, dt, window)
     st = as_structure(structure)
     U = _checks.positive("U", U)
-    rho = _checks.positive("rho", rho)
+    rho = _checks.air_density("rho", rho)
     t_end, dt, n_steps = time_grid(t_end, dt)
     x = initial_state(x0, st)
     f = check_forces(forces, n_steps + 1, st)
@@ -351,6 +351,7 @@ def simulate_history(
 
     N = st.n_coordinates
     loads = _Loads(st, model, U, rho)
+    _checks.at_rest(x, f)
     G, Minv = loads.G, loads.Minv
     # Generalised external forces, then their acceleration Minv S f at every sample.
     fq = np.zeros((n_steps + 1, N)) if f is None else np.asarray(f, dtype=float).T * st.force_signs

@@ -58,6 +58,11 @@ class Response:
     def __len__(self) -> int:
         return self.t.size
 
+    def __repr__(self) -> str:
+        from ._repr import response
+
+        return response(self)
+
     def coordinate(self, name: str) -> np.ndarray:
         """The record of coordinate ``name`` (or its rate, ``name + "dot"``)."""
         if name in self.coordinates:

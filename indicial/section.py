@@ -1,6 +1,6 @@
 """The 2-DoF deck section: heave and torsion on springs and dampers.
 
-Conventions (paper Sec. 2, ``shared/design/model.md``): heave ``y`` positive
+Conventions (paper Sec. 2; the conventions page of the docs): heave ``y`` positive
 **downwards**, torsion ``alpha`` positive nose-up (it increases the angle of attack).
 The equations of motion per unit length are
 

@@ -78,10 +78,14 @@ def test_the_five_cases_ship():
     assert sorted(shipped_bridge_cases()) == sorted(NAMES)
 
 
-def test_section_cases_stay_apart_from_the_paper_cases():
-    from indicial.cases import shipped_cases
+def test_bridge_cases_are_shipped_cases_too():
+    """`indicial flutter iabse-2a` reads them through the case reader: one list of
+    shipped cases, the paper's five decks and these five."""
+    from indicial.cases import read_case, shipped_cases
 
-    assert not set(shipped_cases()) & set(NAMES)
+    assert set(NAMES) <= set(shipped_cases())
+    case = read_case("iabse-1.1c")
+    assert case.bridge is not None and case.bridge.name == "iabse-1.1c"
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -168,7 +168,7 @@ def test_elastic_axis_of_the_model_must_be_the_sections():
             simulate(S, model, 10.0, RHO, 0.01, 1e-3, method=method)
     with pytest.raises(ValueError, match="elastic axis a = -0.3"):
         simulate_history(S, model, 10.0, RHO, 0.01, 1e-3)
-    simulate_history(S, thin_airfoil(a=S.a), 10.0, RHO, 0.01, 1e-3)  # matching axis runs
+    simulate_history(S, thin_airfoil(a=S.a), 10.0, RHO, 0.01, 1e-3, x0=(0.0, 0.01, 0.0, 0.0))  # runs
 
 
 # --------------------------------------------------------------------------- structures
