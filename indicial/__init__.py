@@ -26,6 +26,7 @@ _EXPORTS = {
     "thin_airfoil": "formulations",
     "lin_model": "formulations",
     "IndicialModel": "loads",
+    "IndicialModel3": "loads",
     "LoadModel": "loads",
     "LoadTerm": "loads",
     "state_space": "statespace",

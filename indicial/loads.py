@@ -359,3 +359,91 @@ def as_load_model(model) -> LoadModel:
             f"got {type(model).__name__}"
         )
     return convert()
+
+
+#: The nine functions of the three-component Scanlan-like model: (attribute, force, input).
+THREE_COMPONENT_FUNCTIONS = (
+    ("drag_lateral", "drag", "lateral_velocity"),
+    ("drag_heave", "drag", "heave_velocity"),
+    ("drag_torsion", "drag", "torsion"),
+    ("lift_lateral", "lift", "lateral_velocity"),
+    ("lift_heave", "lift", "heave_velocity"),
+    ("lift_torsion", "lift", "torsion"),
+    ("moment_lateral", "moment", "lateral_velocity"),
+    ("moment_heave", "moment", "heave_velocity"),
+    ("moment_torsion", "moment", "torsion"),
+)
+
+
+@dataclass(frozen=True)
+class IndicialModel3:
+    """The paper's Scanlan-like model extended to drag and lateral motion (nine functions).
+
+    .. math::
+
+        F_h = q B^{n_h} C_h' \\big[\\Phi_{hp} * dv + \\Phi_{hy} * dw + \\Phi_{h\\alpha} * d\\alpha\\big],
+        \\qquad h = D, L, M,
+
+    with ``v = p'/U`` (lateral, downwind), ``w = y'/U`` (heave, down) and ``alpha``;
+    drag downwind and lift up normalised by ``q B``, the moment by ``q B^2``. Each
+    function is an :class:`~indicial.IndicialFunction` (or a sequence of ``(a_i, b_i)``
+    pairs with ``a0 = 1``); a function left ``None`` is no term. With only the lift and
+    moment functions on ``w`` and ``alpha`` it is :class:`IndicialModel`.
+
+    Parameters
+    ----------
+    CD_slope, CL_slope, CM_slope : float
+        The force slopes ``C_h'`` that scale each force's functions [1/rad].
+    drag_lateral, drag_heave, drag_torsion, lift_lateral, lift_heave, lift_torsion,
+    moment_lateral, moment_heave, moment_torsion : IndicialFunction, optional
+        ``Phi_hk`` for force ``h`` and input ``k``.
+    direct : array_like, shape (3, 4), optional
+        Memoryless terms, as :class:`LoadModel`'s (quasi-steady lateral terms are often
+        constants).
+    name : str, optional
+
+    Examples
+    --------
+    >>> from indicial.loads import IndicialModel3
+    >>> m = IndicialModel3(0.3, 6.0, 1.2, lift_heave=[(0.5, 0.3)], lift_torsion=[(0.5, 0.3)],
+    ...                    moment_heave=[(0.4, 0.5)], moment_torsion=[(0.4, 0.5)],
+    ...                    drag_lateral=[])
+    >>> m.as_load_model().n_states, m.as_load_model().is_three_component
+    (4, True)
+    """
+
+    CD_slope: float
+    CL_slope: float
+    CM_slope: float
+    drag_lateral: IndicialFunction | None = None
+    drag_heave: IndicialFunction | None = None
+    drag_torsion: IndicialFunction | None = None
+    lift_lateral: IndicialFunction | None = None
+    lift_heave: IndicialFunction | None = None
+    lift_torsion: IndicialFunction | None = None
+    moment_lateral: IndicialFunction | None = None
+    moment_heave: IndicialFunction | None = None
+    moment_torsion: IndicialFunction | None = None
+    direct: np.ndarray = None
+    name: str = ""
+
+    def __post_init__(self):
+        for attr in ("CD_slope", "CL_slope", "CM_slope"):
+            object.__setattr__(self, attr, _checks.finite(attr, getattr(self, attr)))
+        for attr, _, _ in THREE_COMPONENT_FUNCTIONS:
+            value = getattr(self, attr)
+            if value is not None:
+                object.__setattr__(self, attr, _as_function(attr, value))
+        object.__setattr__(self, "direct", _matrix("direct", self.direct))
+
+    def as_load_model(self) -> LoadModel:
+        """The equivalent general :class:`LoadModel` (one term per given function)."""
+        slope = {"drag": self.CD_slope, "lift": self.CL_slope, "moment": self.CM_slope}
+        terms = tuple(LoadTerm(force, inp, slope[force], getattr(self, attr))
+                      for attr, force, inp in THREE_COMPONENT_FUNCTIONS
+                      if getattr(self, attr) is not None)
+        return LoadModel(terms, direct=self.direct, name=self.name)
+
+    def derivatives(self, U_red) -> FlutterDerivatives:
+        """All 18 flutter derivatives (Scanlan & Tomko's convention) on a grid."""
+        return self.as_load_model().derivatives(U_red)

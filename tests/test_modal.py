@@ -303,3 +303,43 @@ def test_with_damping_and_select():
         bridge.select([0, 0])
     with pytest.raises(ValueError, match="damping"):
         bridge.with_damping(1.5)
+
+
+def test_three_component_indicial_model():
+    """IndicialModel3 with the paper's four functions is the paper's model; with drag
+    and lateral functions on a 3-DoF section its state-space onset is the p-k onset of
+    its own 18 derivatives."""
+    from indicial import IndicialModel3
+
+    p = presets.STREAMLINED_MODEL
+    same = IndicialModel3(0.0, p.CL_slope, p.CM_slope, lift_heave=p.lift_heave,
+                          lift_torsion=p.lift_torsion, moment_heave=p.moment_heave,
+                          moment_torsion=p.moment_torsion)
+    grid = np.linspace(1.0, 20.0, 20)
+    assert np.allclose(same.derivatives(grid).as_array(), p.derivatives(grid).as_array(),
+                       rtol=1e-13, atol=1e-13)
+    s = presets.STREAMLINED_SECTION
+    full = IndicialModel3(
+        0.4, p.CL_slope, p.CM_slope, drag_lateral=[(0.3, 0.8)], drag_heave=[(0.2, 1.5)],
+        drag_torsion=[(0.5, 0.6)], lift_lateral=[(0.1, 0.4)], lift_heave=p.lift_heave,
+        lift_torsion=p.lift_torsion, moment_lateral=[(0.2, 0.9)], moment_heave=p.moment_heave,
+        moment_torsion=p.moment_torsion)
+    fd = full.derivatives(grid)
+    assert {"P1", "P4", "H5", "A5"} <= set(fd.given) and fd.has_lateral
+    s3 = Section3(s.m, s.I, 4.0, s.f_heave, s.f_torsion, 0.005, s.zeta_heave, s.zeta_torsion, s.B)
+    ss = flutter_onset(s3, full, RHO, rtol=1e-9)
+    pk = eigen_flutter(s3, full, RHO, rtol=1e-9)
+    assert ss.found and pk.U == pytest.approx(ss.U, rel=1e-6)
+
+
+def test_derivatives_that_cover_no_wind_speed_of_every_branch():
+    """A table whose reduced velocities no wind speed gives every mode at once (the
+    modes' frequencies spread wider than the table): one clear error, not a silent
+    empty search."""
+    from indicial import flat_plate_derivatives
+
+    rng = np.random.default_rng(0)
+    bridge = _random_bridge(rng)  # frequencies 0.1-0.5 Hz: a ratio above 1.5
+    narrow = flat_plate_derivatives(np.linspace(4.0, 5.0, 11))
+    with pytest.raises(ValueError, match="no wind speed puts every branch inside"):
+        eigen_flutter(bridge, narrow, RHO)
