@@ -21,6 +21,8 @@ _EXPORTS = {
     "kuessner": "functions",
     "FlutterDerivatives": "derivatives",
     "flat_plate_derivatives": "derivatives",
+    "quasi_steady_derivatives": "bridges",
+    "read_bridge_case": "bridges",
     "theodorsen_derivatives": "derivatives",
     "ExactDerivatives": "derivatives",
     "thin_airfoil": "formulations",

@@ -533,13 +533,35 @@ def _flat_plate_load_model(pitch_inertia: bool, a: float = 0.0):
                      elastic_axis=a)
 
 
+def quasi_steady_derivatives(B: float, D: float, Cd: float, dCd: float, Cl: float,
+                             dCl: float, Cm: float, dCm: float,
+                             k_theta: float = 0.25) -> ExactDerivatives:
+    """Quasi-steady flutter derivatives (all 18) from static coefficients, for decks without tests.
+
+    The slopes are per radian of the angle of attack (nose-up), the drag coefficient
+    normalised by the depth ``D``, lift and moment by ``B``; ``k_theta`` places the
+    point whose vertical velocity sets the angle of attack (a quarter chord by default).
+    The formulas are those of :func:`flutterbridge_derivatives` (Jain, Jones & Scanlan
+    1996); as ``U_red -> inf`` they are the flat plate's limits when ``dCl = 2 pi``,
+    ``dCm = pi/2`` and the other coefficients are 0 (tested).
+
+    Examples
+    --------
+    >>> from indicial.bridges import quasi_steady_derivatives
+    >>> qs = quasi_steady_derivatives(31.0, 4.0, 0.0, 0.0, 0.0, 6.283185307179586, 0.0, 1.5707963267948966)
+    >>> round(float(qs.values(10.0)[0]), 4)  # H1* = -U_red, Theodorsen's with F = 1
+    -10.0
+    """
+    return flutterbridge_derivatives(B, D, Cd, dCd, Cl, dCl, Cm, dCm, k_theta)
+
+
 def flutterbridge_derivatives(B: float, D: float, Cd: float, dCd: float, Cl: float,
                               dCl: float, Cm: float, dCm: float,
                               k_theta: float = 0.25) -> ExactDerivatives:
     """FlutterBridge_FD's quasi-steady model as the library's 18 derivatives.
 
     The source's forces on (lateral y downwind, vertical z up, torsion theta nose-up)
-    are ``F = U^2 Ka0 q + U Ca0 q'`` (``../shared/data/cheynet-flutterfd/README.md``,
+    are ``F = U^2 Ka0 q + U Ca0 q'`` (E. Cheynet's FlutterBridge_FD, its
     ``flutterFD.m``); with ``p = y``, ``y_lib = -z``, ``alpha = theta`` and ``v = 1/K =
     U_red/(2 pi)``:
     ``P1 = -2 (D/B) Cd v``, ``P2 = -k ((D/B) dCd - Cl) v``, ``P3 = (D/B) dCd v^2``,

@@ -21,7 +21,7 @@ only in signs:
     of them negates ``H2, H3`` (lift on torsion) and ``A1, A4`` (moment on heave).
     Its data usually come against ``U / (omega B)``.
 
-The NTNU signs were checked on the Langenuen data (``shared/data/langenuen-ntnu``, 16
+The NTNU signs were checked on the Langenuen data (the NTNU wind-tunnel data set, 16
 girder heights x 2 test series) with the quasi-steady limits of
 :func:`quasi_steady_slopes`. LN22, 3500 mm, at ``U/(omega B) = 14.2``: the raw values
 give ``-K H1 = +3.02`` but ``-K^2 H3 = -2.90``, ``K A1 = -0.88`` but ``K^2 A3 = +0.91``;

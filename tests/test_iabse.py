@@ -138,3 +138,18 @@ def test_iabse_2a_branches_start_by_shape_not_by_nearest_frequency(case_2a):
     assert f6 / f_dry[5] == pytest.approx(0.979, abs=0.005)
     # the trap: mode 6's root is the one nearest mode 5's dry frequency
     assert abs(f6 - f_dry[4]) < abs(f5 - f_dry[4])
+
+
+def test_quasi_steady_derivatives_are_the_flat_plates_limit():
+    """With the flat plate's static coefficients (dCl = 2 pi, dCm = pi/2 about mid-chord,
+    no drag) the quasi-steady H1*, H3*, A1*, A3* are Theodorsen's as U_red -> inf
+    (C(k) -> 1): their ratio tends to 1 (to O(1/U_red))."""
+    from indicial import quasi_steady_derivatives, theodorsen_derivatives
+
+    qs = quasi_steady_derivatives(31.0, 4.0, 0.0, 0.0, 0.0, 2 * np.pi, 0.0, np.pi / 2)
+    th = theodorsen_derivatives()
+    U_red = np.array([2000.0])
+    q, t = qs.values(U_red)[:, 0], th.values(U_red)[:, 0]
+    for i in (0, 2, 4, 6):  # H1, H3, A1, A3
+        assert q[i] / t[i] == pytest.approx(1.0, abs=0.02)
+    assert not qs.values_all(U_red)[8:].any()  # no drag, no lateral terms
