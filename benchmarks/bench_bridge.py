@@ -42,6 +42,26 @@ def repeated(st: ModalStructure, copies: int) -> ModalStructure:
     )
 
 
+def renoded(st: ModalStructure, factor: float) -> ModalStructure:
+    """The structure on other deck nodes: every ``1/factor``-th node (factor < 1), or
+    ``factor - 1`` nodes linearly interpolated into each element (factor > 1)."""
+    import dataclasses
+
+    from indicial.structure import span_weights
+
+    if factor < 1:
+        keep = np.unique(np.r_[np.arange(0, st.n_nodes, int(round(1 / factor))), st.n_nodes - 1])
+        x, shapes = st.x[keep], st.shapes[keep]
+    else:
+        k = int(factor)
+        x = np.concatenate([np.linspace(a, b, k, endpoint=False) for a, b in zip(st.x[:-1], st.x[1:])]
+                           + [st.x[-1:]])
+        shapes = np.stack([np.stack([np.interp(x, st.x, st.shapes[:, c, j])
+                                     for j in range(st.n_coordinates)], axis=-1)
+                           for c in range(3)], axis=1)
+    return dataclasses.replace(st, x=x, shapes=shapes, weights=span_weights(x))
+
+
 def run(repeat: int = 5, lags: int = 2, rtol: float = 1e-6) -> dict:
     case = read_bridge_case("iabse-2a")
     st, fd, rho = case.structure, case.aerodynamics, case.rho
@@ -62,7 +82,12 @@ def run(repeat: int = 5, lags: int = 2, rtol: float = 1e-6) -> dict:
         "U_state_space": ss.U, "U_pk_model": pk.U, "U_pk_data": pkd.U,
         "model_vs_data": ss.U / pkd.U - 1,
         "growth": [],
+        "nodes": [],
     }
+    for factor in (0.5, 1, 2, 4):
+        big = st if factor == 1 else renoded(st, factor)
+        r = eigen_flutter(big, fd, rho, rtol=rtol, extrapolate=True, n_grid=50)
+        rows["nodes"].append({"nodes": big.n_nodes, "U_pk_data": r.U, "f": r.f})
     for copies in (1, 2, 4):
         big = repeated(st, copies)
         n = assemble(big, model, rho).n_states
@@ -92,6 +117,9 @@ def main(argv=None) -> int:
     print("  modes  states  tracked [s]  untracked [s]")
     for g in r["growth"]:
         print(f"  {g['modes']:5d}  {g['n_states']:6d}  {g['tracked_s']:11.3f}  {g['untracked_s']:13.3f}")
+    print("  span integral (trapezoid) against node count, p-k on the data:")
+    for g in r["nodes"]:
+        print(f"  {g['nodes']:5d} nodes  U = {g['U_pk_data']:.4f} m/s  f = {g['f']:.5f} Hz")
     if len(r["growth"]) >= 3:
         m = np.log([g["modes"] for g in r["growth"]])
         for key in ("tracked_s", "untracked_s"):
