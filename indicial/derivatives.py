@@ -157,7 +157,8 @@ class FlutterDerivatives:
                 given = [n for n, row in zip(EXTRA_NAMES, values[8:]) if np.any(row != 0)]
             unknown = sorted(set(given) - set(ALL_NAMES))
             if unknown:
-                raise ValueError(f"given has unknown derivatives {unknown}; valid: {', '.join(ALL_NAMES)}")
+                raise ValueError(f"given has unknown derivatives {unknown}; valid: "
+                                 f"{', '.join(ALL_NAMES)}")
             kwargs.update({n: row for n, row in zip(EXTRA_NAMES, values[8:]) if n in given})
         return cls(U_red, *values[:8], **kwargs)
 

@@ -381,7 +381,8 @@ class IndicialModel3:
 
     .. math::
 
-        F_h = q B^{n_h} C_h' \\big[\\Phi_{hp} * dv + \\Phi_{hy} * dw + \\Phi_{h\\alpha} * d\\alpha\\big],
+        F_h = q B^{n_h} C_h' \\big[\\Phi_{hp} * dv + \\Phi_{hy} * dw
+              + \\Phi_{h\\alpha} * d\\alpha\\big],
         \\qquad h = D, L, M,
 
     with ``v = p'/U`` (lateral, downwind), ``w = y'/U`` (heave, down) and ``alpha``;

@@ -115,8 +115,9 @@ class _Problem:
             re, im = self.values[re_name], self.values[im_name]
             if not (np.any(re) or np.any(im)):
                 continue
-            s_re = _scale(re) / weights.get(re_name, 1.0) if weights.get(re_name, 1.0) > 0 else np.inf
-            s_im = _scale(im) / weights.get(im_name, 1.0) if weights.get(im_name, 1.0) > 0 else np.inf
+            w_re, w_im = weights.get(re_name, 1.0), weights.get(im_name, 1.0)
+            s_re = _scale(re) / w_re if w_re > 0 else np.inf  # weight 0: out of the fit
+            s_im = _scale(im) / w_im if w_im > 0 else np.inf
             self.entries.append((force, c, re_name, im_name, sign, re, im, s_re, s_im))
 
     def solve(self, b):
@@ -207,7 +208,8 @@ def fit_rational(derivatives, n_lags: int = 2, *, weights=None, decay_range=None
     weights = {} if weights is None else dict(weights)
     unknown = sorted(set(weights) - set(ALL_NAMES))
     if unknown:
-        raise ValueError(f"weights has unknown derivatives {unknown}; valid: {', '.join(ALL_NAMES)}")
+        raise ValueError(f"weights has unknown derivatives {unknown}; valid: "
+                         f"{', '.join(ALL_NAMES)}")
     for key, w in weights.items():
         _checks.non_negative(f"weights[{key!r}]", w)
     grid = derivatives.U_red

@@ -76,7 +76,8 @@ class Response:
     def force(self, name: str) -> np.ndarray:
         """The record of self-excited force ``name`` (e.g. ``"L_se"``)."""
         if name not in self.force_names:
-            raise ValueError(f"no force {name!r} in this response; it has {', '.join(self.force_names)}")
+            raise ValueError(f"no force {name!r} in this response; it has "
+                             f"{', '.join(self.force_names)}")
         return self.forces[self.force_names.index(name)]
 
     def __getattr__(self, name):

@@ -108,8 +108,10 @@ class Section:
             )
         M = np.array([[self.m, S], [S, self.I]])
         with np.errstate(over="ignore"):
-            k = np.array([self.m, self.I]) * (2 * np.pi * np.array([self.f_heave, self.f_torsion]))**2
-        for name, value, kk in (("f_heave", self.f_heave, k[0]), ("f_torsion", self.f_torsion, k[1])):
+            omega = 2 * np.pi * np.array([self.f_heave, self.f_torsion])
+            k = np.array([self.m, self.I]) * omega**2
+        for name, kk in zip(("f_heave", "f_torsion"), k):
+            value = getattr(self, name)
             if not np.isfinite(kk):
                 raise ValueError(
                     f"{name} = {value!r} Hz makes the stiffness overflow (m (2 pi f)^2 = inf); "
