@@ -14,7 +14,9 @@ What is measured, in one run:
     ``xi[k+1] = lambda xi[k] + w[k]`` (O(n) per step, a blocked elementwise scan) and
     the outputs ``Re(Z xi)`` (one BLAS product); the eigen-decomposition is not timed;
   - the **dense** engine (``MODAL_MIN`` raised), whose outputs the engine's must equal
-    to 1e-9 relative (on ``--check-steps`` steps);
+    to 1e-9 relative to the peak of each record (q, q', forces) on ``--check-steps``
+    steps (also reported: each output row relative to its own peak, harsher for the
+    barely excited high modes);
 
 * **flutter onset** at 100 and 400 states (the same bridges) and on the shipped IABSE
   2a bridge (56 states with its fitted rational model): ``flutter_onset`` (eigenpairs
@@ -200,7 +202,13 @@ def _compare(st, f, steps, chunk=1 << 15):
         p = np.abs(yb).max(axis=1)
         diff = d if diff is None else np.maximum(diff, d)
         peak = p if peak is None else np.maximum(peak, p)
-    return float((diff / np.maximum(peak, 1e-300)).max()), t_dense
+    N = diff.size // 3
+    # relative to the peak of each record (q, q', forces: the record's own scale) ...
+    groups = [float(diff[g * N:(g + 1) * N].max() / max(peak[g * N:(g + 1) * N].max(), 1e-300))
+              for g in range(3)]
+    # ... and, harsher, to each row's own peak (a barely excited high mode's row)
+    rows = float((diff / np.maximum(peak, 1e-300)).max())
+    return max(groups), rows, t_dense
 
 
 def forced(states, steps, check_steps, say):
@@ -220,8 +228,9 @@ def forced(states, steps, check_steps, say):
         t_floor, floor = _floor(disc, rows, f, steps)
         say(f"forced {n} states: floor {1e6 * t_floor / steps:.3g} us/step")
         m = min(check_steps, steps)
-        rel, t_dense = _compare(st, f, m)
-        say(f"forced {n} states: dense {1e6 * t_dense / m:.3g} us/step, max rel diff {rel:.2g}")
+        rel, rel_rows, t_dense = _compare(st, f, m)
+        say(f"forced {n} states: dense {1e6 * t_dense / m:.3g} us/step, max rel diff {rel:.2g} "
+            f"(per row {rel_rows:.2g})")
         plan = response._plan_for(disc.Phi, rows, disc.Gamma, response._BLOCK)
         rows_out.append({
             "states": n, "modes": N, "inputs": 2 * N, "outputs": 3 * N, "steps": steps,
@@ -234,6 +243,7 @@ def forced(states, steps, check_steps, say):
             "check_steps": m, "dense_us_per_step": 1e6 * t_dense / m,
             "dense_over_engine": (t_dense / m) / (t_eng / steps),
             "max_relative_difference_vs_dense": rel,
+            "max_row_relative_difference_vs_dense": rel_rows,
         })
     return rows_out
 
@@ -321,7 +331,8 @@ def main(argv=None) -> int:
               f"{r['floor_us_per_step']:.3g} us/step ({r['floor_multiply_adds_per_step']} "
               f"multiply-adds), ratio {r['engine_over_floor']:.2f}; dense "
               f"{r['dense_us_per_step']:.3g} us/step; max rel diff vs dense "
-              f"{r['max_relative_difference_vs_dense']:.2g} over {r['check_steps']} steps")
+              f"{r['max_relative_difference_vs_dense']:.2g} (each row to its own peak "
+              f"{r['max_row_relative_difference_vs_dense']:.2g}) over {r['check_steps']} steps")
     for r in res.get("flutter", []):
         print(f"flutter {r['case']} ({r['states']} states, track={r['track']}): "
               f"{1e3 * r['continuation_s']:.4g} ms vs dense {1e3 * r['dense_s']:.4g} ms, "

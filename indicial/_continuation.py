@@ -24,6 +24,10 @@ The onset is then checked against the full dense eigenvalues: every eigenvalue o
 followed one. Where a check fails, a branch is lost, becomes real (divergence) or the
 model has no such structure, :func:`onset` returns ``None`` and
 :func:`~indicial.flutter_onset` runs its dense sweep.
+
+With ``track=True`` the result's sweep holds every branch followed up to 1.5 times the
+onset (the whole range when nothing is found), interpolated linearly onto the sweep's
+grid, NaN beyond; with ``track=False`` only its wind speeds, as the dense path.
 """
 
 from __future__ import annotations
@@ -290,9 +294,7 @@ def _onset(st, asm, U_max, n_grid, rtol, track):
             continue
         br = branches[b]
         k = br.crossed
-        anchor = {"U": br.U[k - 1], "lam": br.lam[k - 1], "q": br.q[k - 1]}
-
-        def lam_at(u, br=br, anchor=anchor):
+        def lam_at(u, br=br):
             # from the nearest accepted point of the branch
             j = int(np.argmin(np.abs(np.array(br.U) - u)))
             got = sp.newton(sp.parts(u), br.lam[j], br.q[j], tol=1e-13, maxit=12)

@@ -436,6 +436,8 @@ class _ModalPlan:
         lam, V = np.linalg.eig(Phi)
         real = np.flatnonzero(lam.imag == 0)
         cplx = np.flatnonzero(lam.imag > 0)
+        if real.size + 2 * cplx.size == n:
+            lam, V = _refine_eig(Phi, lam, V)
         if real.size + 2 * cplx.size != n:
             self.reason = "its eigenvalues are not in exact conjugate pairs"
             return
@@ -484,6 +486,35 @@ class _ModalPlan:
             np.matmul(Sk[:k], self.R, out=Y[a:a + k])
             s = _flush(Sk[k].copy())
         return Y, s
+
+
+def _refine_eig(Phi, lam, V):
+    """One step of iterative refinement of ``Phi = V diag(lam) V^-1``.
+
+    The modal recursion follows ``V^-1 Phi V`` without its off-diagonal part ``E`` (the
+    decomposition's error, ~ cond * eps), an error that grows with the number of steps
+    a mode lives; ``V <- V (I + X)``, ``X_ij = E_ij / (lam_j - lam_i)``, removes it to
+    first order (eigenvalues from the diagonal). Skipped where eigenvalues are close.
+    """
+    try:
+        M = np.linalg.solve(V, Phi @ V)
+    except np.linalg.LinAlgError:
+        return lam, V
+    d = np.diag(M).copy()
+    gap = d[None, :] - d[:, None]
+    E = M - np.diag(d)
+    scale = np.abs(d).max()
+    if not (np.abs(gap) + np.eye(d.size) * scale > 1e-6 * scale).all():
+        return lam, V
+    X = E / np.where(gap == 0, 1.0, gap)
+    np.fill_diagonal(X, 0.0)
+    if not np.abs(X).max() < 1e-3:
+        return lam, V
+    V2 = V + V @ X
+    real = lam.imag == 0
+    V2[:, real] = V2[:, real].real
+    d[real] = d[real].real
+    return d, V2
 
 
 def _scan(mu, s0, w, out, count: int, L: int = 16):

@@ -9,8 +9,8 @@ error (the sample is recorded, never lost; the others go on).
 Where it runs:
 
 * ``scheduler=None`` (default): on this machine with no set-up - Dask's local
-  scheduler (``"processes"``, one worker per core) when Dask is installed, otherwise a
-  plain loop in this process;
+  scheduler (``"processes"``, one worker per core) when Dask is installed and there are
+  more samples than cores, otherwise a plain loop in this process;
 * ``"threads"``, ``"processes"``, ``"sync"``: that Dask local scheduler; ``"loop"``: the
   plain loop (no Dask);
 * an address (``"tcp://10.0.0.5:8786"``, or a ``distributed.Client``): a
@@ -289,6 +289,8 @@ def study(analysis, samples, *, scheduler=None, batch_size: int | None = None,
     say = progress or (lambda done, total: None)
     started = time.perf_counter()
     kind = _scheduler_kind(scheduler)
+    if scheduler is None and total <= _workers():
+        kind = "loop"  # too few samples to pay for starting worker processes
     if kind == "loop":
         rows = []
         for i, s in items:
