@@ -40,7 +40,8 @@ and the median and largest time per fit (the checks included for ``flutter`` and
 with a reference onset within 5 %, median under 1.5 %, none unflagged of the wrong
 branch, median time under 0.5 s.
 
-Usage: ``python benchmarks/bench_identify.py [--repeat N] [--json FILE] [--skip-paper]``
+Usage: ``python benchmarks/bench_identify.py [--repeat N] [--json FILE] [--skip-paper]
+[--timing-repeat N] [--groups 1,2,3]``
 """
 
 from __future__ import annotations
@@ -145,7 +146,7 @@ def _wrong(onset, ref) -> bool:
         onset.branch != ref.branch or abs(onset.f / ref.f - 1) > 0.1)
 
 
-def run_langenuen(groups=(1, 2, 3)) -> list[dict]:
+def run_langenuen(groups=(1, 2, 3), timing_repeat: int = 1) -> list[dict]:
     series = langenuen_series()
     rows = []
     for name, (section, (U_min, U_max)) in STRUCTURES.items():
@@ -157,18 +158,23 @@ def run_langenuen(groups=(1, 2, 3)) -> list[dict]:
                 unverified = 0
                 worst_case = ("", 0.0)
                 for (label, fd), ref in zip(series, refs):
-                    t0 = time.perf_counter()
                     U_range = None if U_min is None else (U_min, U_max)
-                    if method == "flutter":
-                        fit = fit_indicial(fd, g, section=section, rho=RHO, U_range=U_range)
-                        onset, flags = fit.onset, fit.onset_flags
-                    elif method == "extended":
-                        fit = fit_general(fd, EXTENDED_TERMS, EXTENDED_DIRECT, EXTENDED_RATE,
-                                          section=section, rho=RHO, U_range=U_range)
-                        onset, flags = fit.onset, fit.onset_flags
-                    else:
-                        fit = fit_indicial(fd, g)
-                    times.append(time.perf_counter() - t0)
+                    spent = []
+                    for _ in range(timing_repeat):  # the fastest of the repeats
+                        t0 = time.perf_counter()
+                        if method == "flutter":
+                            fit = fit_indicial(fd, g, section=section, rho=RHO,
+                                               U_range=U_range)
+                            onset, flags = fit.onset, fit.onset_flags
+                        elif method == "extended":
+                            fit = fit_general(fd, EXTENDED_TERMS, EXTENDED_DIRECT,
+                                              EXTENDED_RATE, section=section, rho=RHO,
+                                              U_range=U_range)
+                            onset, flags = fit.onset, fit.onset_flags
+                        else:
+                            fit = fit_indicial(fd, g)
+                        spent.append(time.perf_counter() - t0)
+                    times.append(min(spent))
                     if method == "derivatives":
                         onset, flags = _check_onset(section, RHO, fit.model, ref, U_max)
                     converged += fit.converged
@@ -201,6 +207,10 @@ def main(argv=None) -> int:
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--json", help="also write the rows to this JSON file")
     parser.add_argument("--skip-paper", action="store_true", help="only part 2")
+    parser.add_argument("--timing-repeat", type=int, default=1,
+                        help="part 2: time each fit as the fastest of this many runs "
+                             "(other processes on the machine inflate single runs)")
+    parser.add_argument("--groups", default="1,2,3", help="part 2: group counts, e.g. 2")
     args = parser.parse_args(argv)
     result = {}
     if not args.skip_paper:
@@ -219,7 +229,8 @@ def main(argv=None) -> int:
     if not LANGENUEN.is_dir():
         print(f"Langenuen data not found at {LANGENUEN}: part 2 skipped")
     else:
-        rows = run_langenuen()
+        rows = run_langenuen(tuple(int(g) for g in args.groups.split(",")),
+                             args.timing_repeat)
         print(f"\nLangenuen, {rows[0]['series']} series: onset error |U_fit / U_p-k - 1| over "
               f"the series with a p-k onset")
         print(f"{'structure':<9} {'groups':>6} {'method':<11} {'n':>3} {'median':>7} "

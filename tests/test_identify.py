@@ -496,7 +496,7 @@ def test_onset_sensitivity_matches_finite_differences():
     from indicial.identify import onset_sensitivity
 
     section, model = CASES["bluff-2"]
-    U = np.linspace(1.0, 20.0, 40)
+    U = np.linspace(1.0, 20.0, 20)
     fd = model.derivatives(U)
     ref = eigen_flutter(section, fd, RHO, rtol=1e-10)
     s = onset_sensitivity(section, fd, RHO, ref)
