@@ -1759,15 +1759,14 @@ def fit_general(
     # delta method from the projection's variables (the slope's error neglected for a_i)
     errors = {}
     for name in params:
-        if name.endswith(".slope") or name.startswith(("direct.", "rate.")):
+        stem, last = name.rsplit(".", 1)
+        if last == "slope" or name.startswith(("direct.", "rate.")):
             errors[name] = float(se[name])
-        elif ".a" in name.rsplit(".", 1)[-1][:1] or name.rsplit(".", 1)[-1].startswith("a"):
-            stem, idx = name.rsplit(".a", 1)
+        elif last.startswith("a"):
             S = params[f"{stem}.slope"]
-            errors[name] = float(se[f"{stem}.S_a{idx}"] / abs(S)) if S else float("nan")
-        else:
-            stem, idx = name.rsplit(".b", 1)
-            errors[name] = float(params[name] * se[f"{stem}.b{idx}"])
+            errors[name] = float(se[f"{stem}.S_{last}"] / abs(S)) if S else float("nan")
+        else:  # b_i = exp(theta_i)
+            errors[name] = float(params[name] * se[name])
     flagged_bound = [nm for nm, b in zip(names_all, at_bound) if b]
     flagged_free = [nm for nm, u in zip(names_all, undetermined) if u]
     fit = FitResult(

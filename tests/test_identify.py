@@ -705,3 +705,45 @@ def test_general_fit_bad_input(kwargs, match):
     data = presets.STREAMLINED_MODEL.derivatives(np.linspace(1.0, 20.0, 12))
     with pytest.raises(ValueError, match=match):
         fit_general(data, **kwargs)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_general_fit_with_3_percent_noise(seed):
+    """As test_round_trip_with_3_percent_noise for fit_general: 20 reduced velocities,
+    noise 3 % of each derivative's RMS; the fitted derivatives lie closer to the true
+    ones than the noise, and the onset on the B/D = 12.5 section stays within 2 % of
+    the original model's: its static divergence at sqrt(2 k_alpha / (rho B^2 CM'))
+    with CM' = 1.4, Phi(inf) = 1 (28.6 m/s)."""
+    from indicial.identify import fit_general
+
+    true = extended_model()
+    section = presets.STREAMLINED_SECTION
+    U_d = np.sqrt(2 * section.k_torsion / (RHO * section.B**2 * 1.4))
+    assert flutter_onset(section, true, RHO).U == pytest.approx(U_d, rel=1e-6)
+    data, exact, scale = noisy(true, np.linspace(1.0, 20.0, 20), seed)
+    fit = fit_general(data, EXTENDED_TERMS, BOTH_TV, BOTH_HV, n_starts=3)
+    error = np.sqrt(np.mean((fit.fitted.as_array() - exact) ** 2, axis=1)) / scale
+    assert error.max() < 0.03
+    onset = flutter_onset(section, fit.model, RHO)
+    assert onset.kind == "divergence" and onset.U == pytest.approx(U_d, rel=0.02)
+
+
+def test_general_fit_that_flutters_where_the_data_do_not_is_flagged():
+    """Issue 11's failure on synthetic data: with noise seed 5 (as above) the fitted
+    derivatives are within 2 % of the true ones, yet the fitted model flutters on the
+    torsion branch at 4.6 m/s (measured), far below the true model's onset (its
+    divergence at 28.6 m/s); p-k on the noisy data finds no instability up to 44 m/s.
+    Fitted for the section, the check flags that onset instead of reporting it."""
+    from indicial.identify import fit_general
+
+    true = extended_model()
+    section = presets.STREAMLINED_SECTION
+    data, exact, scale = noisy(true, np.linspace(1.0, 20.0, 20), 5)
+    fit = fit_general(data, EXTENDED_TERMS, BOTH_TV, BOTH_HV, n_starts=3, section=section,
+                      rho=RHO)
+    error = np.sqrt(np.mean((fit.fitted.as_array() - exact) ** 2, axis=1)) / scale
+    assert error.max() < 0.03
+    assert not fit.reference.found
+    assert fit.onset.found and fit.onset.U < 0.5 * flutter_onset(section, true, RHO).U
+    assert not fit.physical
+    assert "an instability the data do not show" in fit.onset_flags[0]
