@@ -747,3 +747,26 @@ def test_general_fit_that_flutters_where_the_data_do_not_is_flagged():
     assert fit.onset.found and fit.onset.U < 0.5 * flutter_onset(section, true, RHO).U
     assert not fit.physical
     assert "an instability the data do not show" in fit.onset_flags[0]
+
+
+def test_compare_groups_never_recommends_a_flagged_candidate():
+    """The rule of compare_groups on the bluff deck (Tables 8-9, exact): two groups for
+    the moment reproduce p-k on the data (7.18 m/s) and are recommended; marked as
+    flagged, they are passed over for the closest unflagged candidate (one group, far
+    off, and said so); with every candidate flagged, nothing is recommended."""
+    from indicial.identify import GroupChoice, _recommend
+
+    section, model = CASES["bluff-2"]
+    data = model.derivatives(np.linspace(1.0, 20.0, 16))
+    cmp = compare_groups(data, section, RHO, groups=(1, TWO_FOR_MOMENT), n_starts=2)
+    one, two = cmp.choices
+    assert cmp.recommended is two and "within 2.0%" in cmp.rule
+
+    def flagged(c):
+        return GroupChoice(c.groups, c.n_parameters, replace(c.fit, onset_flags=("test",)),
+                           c.onset)
+
+    pick, rule = _recommend((one, flagged(two)), cmp.reference, 0.02)
+    assert pick is one and "closest" in rule
+    pick, rule = _recommend((flagged(one), flagged(two)), cmp.reference, 0.02)
+    assert pick is None and "every candidate is flagged" in rule
