@@ -36,7 +36,9 @@ many model onsets are reported unflagged where p-k on the data has none to compa
 with (it found no onset but the same branch unstable somewhere in its sweep, e.g.
 already at the lowest wind speed: unverified, not confirmed), how many fits converged,
 and the median and largest time per fit (the checks included for ``flutter`` and
-``extended``). Targets with 2 groups (flutter method, heavy section): every series
+``extended``); then, for the fits with an onset uncertainty (``FitResult.onset_std``),
+its median relative to the p-k onset and how many onsets lie within two of it of p-k
+on the data. Targets with 2 groups (flutter method, heavy section): every series
 with a reference onset within 5 %, median under 1.5 %, none unflagged of the wrong
 branch, median time under 0.5 s.
 
@@ -156,6 +158,7 @@ def run_langenuen(groups=(1, 2, 3), timing_repeat: int = 1) -> list[dict]:
             for method in ("derivatives", "flutter") + (("extended",) if g == 1 else ()):
                 errors, times, flagged, unflagged_wrong, converged = [], [], 0, 0, 0
                 unverified = 0
+                stds, covered = [], 0  # the onset's uncertainty, and |error| <= 2 sigma
                 worst_case = ("", 0.0)
                 for (label, fd), ref in zip(series, refs):
                     U_range = None if U_min is None else (U_min, U_max)
@@ -185,6 +188,10 @@ def run_langenuen(groups=(1, 2, 3), timing_repeat: int = 1) -> list[dict]:
                         unflagged_wrong += _wrong(onset, ref) and not flags
                         e = abs(onset.U / ref.U - 1) if onset.found else np.inf
                         errors.append(e)
+                        std = getattr(fit, "onset_std", None)
+                        if std is not None:
+                            stds.append(std / ref.U)
+                            covered += abs(onset.U - ref.U) <= 2 * std
                         if e > worst_case[1]:
                             worst_case = (label, e)
                 e = np.array(errors)
@@ -196,6 +203,8 @@ def run_langenuen(groups=(1, 2, 3), timing_repeat: int = 1) -> list[dict]:
                     "within_2": int((e < 0.02).sum()), "within_5": int((e < 0.05).sum()),
                     "flagged": flagged, "unflagged_wrong": unflagged_wrong,
                     "unverified": unverified,
+                    "median_std": float(np.median(stds)) if stds else None,
+                    "within_2_std": covered if stds else None,
                     "converged": converged, "median_s": statistics.median(times),
                     "max_s": max(times),
                 })
@@ -244,6 +253,13 @@ def main(argv=None) -> int:
                   f"{r['unflagged_wrong']:10d} {r['unverified']:7d} {r['converged']:5d} "
                   f"{r['median_s']:6.3f} "
                   f"{r['max_s']:6.3f}  {r['worst_series']}")
+        print("\nonset uncertainty (FitResult.onset_std) of the fits for the section: median "
+              "sigma / U_p-k, and how many onsets lie within 2 sigma of p-k on the data")
+        for r in rows:
+            if r["median_std"] is not None:
+                print(f"{r['structure']:<9} {r['groups']:6d} {r['method']:<11} "
+                      f"{100 * r['median_std']:6.2f}%  {r['within_2_std']:3d} of "
+                      f"{r['with_reference']}")
         result["langenuen"] = rows
     if args.json:
         from indicial._files import write_json
