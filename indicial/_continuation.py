@@ -134,7 +134,8 @@ class Structured:
                 return None
             q = q + step[:N]
             lam = lam + step[N]
-            if abs(step[N]) <= tol * abs(lam):
+            # quadratic convergence: a step below sqrt(tol) leaves an error below tol
+            if abs(step[N]) <= 0.1 * np.sqrt(tol) * abs(lam):
                 return lam, q, it
         return None
 

@@ -49,10 +49,9 @@ this module.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-
-import warnings
 
 import numpy as np
 
