@@ -561,12 +561,20 @@ class Buffeting:
 
     # covariance ---------------------------------------------------------------
 
-    def _basis(self, U: float, band):
-        """Frequency-independent load basis per gust component: eigenvectors of the
-        modal load matrix averaged over the band (POD), cached per speed and band."""
-        key = ("basis", U, None if band is None else tuple(band))
+    def _basis(self, U: float, band, rank_tol: float = 1e-4):
+        """Frequency-independent load basis per gust component, cached.
+
+        ``S_ff(f) ~ V diag(P^T S_ff(f) P) V^T``: ``W`` the eigenvectors of the load
+        matrix averaged over the band in response-scaled coordinates ``D = diag(1/K_jj)``
+        (a proper orthogonal decomposition of the static response to the loads), keeping
+        eigenvalues above ``rank_tol`` times the largest; ``P = D W`` projects the loads on
+        a channel, ``V = D^-1 W`` is its direction. Exact (one channel) for one strip.
+        """
+        key = ("basis", U, None if band is None else tuple(band), rank_tol)
         if key in self._cache:
             return self._cache[key]
+        k = np.abs(np.diag(self.structure.stiffness))
+        d = np.where(k > 0, 1.0 / np.where(k > 0, k, 1.0), 1.0)
         out = []
         for c, comp in enumerate(COMPONENTS):
             E = self._E[c]
@@ -575,16 +583,17 @@ class Buffeting:
                 continue
             if self.is_coherent:
                 e = E[:, 0]
-                nrm = np.linalg.norm(e)
-                out.append((e[:, None] / nrm, np.array([nrm**2])))
+                out.append((e[:, None] / (e @ e), e[:, None]))
                 continue
             f = self.frequency_grid(U, band)
             S = self.turbulence.psd(comp, f, U) * np.abs(self.chi(f, U)) ** 2
-            mats = coherent_products(E, self._points, self.turbulence.decay(comp) * f / U)
+            mats = coherent_products(d[:, None] * E, self._points,
+                                     self.turbulence.decay(comp) * f / U)
             M = np.trapezoid(S[:, None, None] * mats, f, axis=0)
-            lam, vec = np.linalg.eigh(M)
-            keep = lam > 1e-10 * lam.max()
-            out.append((vec[:, keep], None))
+            lam, W = np.linalg.eigh(M)
+            keep = lam > rank_tol * lam.max()
+            W = W[:, keep]
+            out.append((d[:, None] * W, W / d[:, None]))
         self._cache[key] = out
         return out
 
@@ -603,30 +612,29 @@ class Buffeting:
 
         return fit_filter(target, band_n, tol=tol, max_order=max_order)
 
-    def _channels(self, U: float, band, tol: float, max_order: int):
+    def _channels(self, U: float, band, tol: float, max_order: int, rank_tol: float = 1e-4):
         """The covariance model's noise channels: ``(component, v, fit)``, each a filter
         (fitted in reduced frequency, cached) whose output drives the loads along ``v``."""
         lo, hi = self.check_band(U, band)
-        basis = self._basis(U, band)
+        basis = self._basis(U, band, rank_tol)
         out = []
         for c, comp in enumerate(COMPONENTS):
             if basis[c] is None:
                 continue
-            V, norms = basis[c]
+            P, V = basis[c]
             L = self.turbulence.length(comp)
             band_n = (lo * L / U, hi * L / U)
             decay = self.turbulence.decay(comp)
             for r in range(V.shape[1]):
-                if norms is not None:
-                    def weight(n, w=norms[r]):
-                        return np.full(np.shape(n), w)
-                else:
-                    Ev = V[:, r] @ self._E[c]  # (n_points,)
+                Ep = P[:, r] @ self._E[c]  # (n_points,)
 
-                    def weight(n, Ev=Ev, decay=decay, L=L):
-                        n = np.atleast_1d(n)
-                        return coherent_products(Ev[None], self._points, decay * n / L)[:, 0, 0]
-                key = ("fit", comp, r, band_n, tol, max_order, 0.0 if norms is not None else U)
+                def weight(n, Ep=Ep, decay=decay, L=L):
+                    n = np.atleast_1d(n)
+                    if self.is_coherent:
+                        return np.full(n.shape, float(Ep @ Ep))
+                    return coherent_products(Ep[None], self._points, decay * n / L)[:, 0, 0]
+                key = ("fit", comp, r, band_n, tol, max_order, rank_tol,
+                       0.0 if self.is_coherent else U)
                 fit = self._cache.get(key)
                 if fit is None:
                     fit = self._cache[key] = self._fit(comp, weight, band_n, tol, max_order)
@@ -644,7 +652,7 @@ class Buffeting:
         return Af, Bf, Cf
 
     def covariance(self, U: float, nodes=None, *, band=None, tol: float = 0.02,
-                   max_order: int = 10) -> BuffetingResult:
+                   max_order: int = 10, rank_tol: float = 1e-4) -> BuffetingResult:
         """RMS from the stationary covariance of one LTI system (Lyapunov equation).
 
         Parameters
@@ -658,6 +666,8 @@ class Buffeting:
             (default as in :meth:`spectral`); it must cover the modes.
         tol, max_order
             Filter accuracy and largest order (:func:`indicial.turbulence.fit_filter`).
+        rank_tol : float
+            Load-basis channels kept: eigenvalues above ``rank_tol`` times the largest.
 
         Returns
         -------
@@ -671,24 +681,35 @@ class Buffeting:
         asm = self._assembly()
         N = asm.n_coordinates
         lo, hi = self.check_band(U, band)
-        channels = self._channels(U, band, tol, max_order)
+        channels = self._channels(U, band, tol, max_order, rank_tol)
         blocks = []
         for comp, v, fit in channels:
             Af, Bf, Cf = self._filter(comp, fit, U)
             blocks.append((Af, Bf, np.outer(v, Cf[0])))
+        # Block-triangular system (the filters drive the structure, not back), each
+        # channel with its own noise: per channel the filter covariance (Lyapunov) and
+        # the structure-filter cross covariance (Sylvester), then one Lyapunov equation
+        # for the structure with the sum of the channels' sources. The same solution as
+        # the whole system's Lyapunov equation, better conditioned and cheaper.
         n_ae = A_ae.shape[0]
-        n = n_ae + sum(b[0].shape[0] for b in blocks)
-        A = np.zeros((n, n))
-        A[:n_ae, :n_ae] = A_ae
-        Bn = np.zeros((n, len(blocks)))
-        i = n_ae
-        for ch, (Af, Bf, Cv) in enumerate(blocks):
+        lam, Vs = np.linalg.eig(A_ae)
+        Vi = np.linalg.inv(Vs)
+        Q = np.zeros((n_ae, n_ae))
+        for Af, Bf, Cv in blocks:
+            Pff = white_noise_covariance(Af, Bf, 1.0)
+            G = asm.B @ Cv  # (n_ae, m)
+            # A X + X Af^T + G Pff = 0 in the structure's modal coordinates, row by row:
+            # (Af + lam_i I) xt_i = -(V^-1 G Pff)_i
+            R = -(Vi @ G) @ Pff
             m = Af.shape[0]
-            A[i:i + m, i:i + m] = Af
-            A[:n_ae, i:i + m] = asm.B @ Cv
-            Bn[i:i + m, ch] = Bf[:, 0]
-            i += m
-        Pqq = white_noise_covariance(A, Bn, 1.0)[:N, :N]
+            Xt = np.stack([np.linalg.solve(Af + lam[i] * np.eye(m), R[i]) for i in range(n_ae)])
+            X = (Vs @ Xt).real
+            Q += G @ X.T + X @ G.T
+        # A P + P A^T + Q = 0: P = V Pt V^T with Pt_ij = -Qt_ij / (lam_i + lam_j)
+        Qt = Vi @ Q @ Vi.T
+        P = (Vs @ (-Qt / (lam[:, None] + lam[None, :])) @ Vs.T).real
+        Pqq = 0.5 * (P[:N, :N] + P[:N, :N].T)
+        n = n_ae + sum(b[0].shape[0] for b in blocks)
         rms = {name: float(math.sqrt(max(row @ Pqq @ row, 0.0)))
                for name, row in self._responses(nodes)}
         fits = [ch[2] for ch in channels]
@@ -696,7 +717,7 @@ class Buffeting:
                 "filter_orders": [f.order for f in fits], "n_states": int(n),
                 "n_channels": len(fits), "band": (lo, hi),
                 "coherence_error": 0.0 if self.is_coherent else
-                float(self.coherence_error(U, band))}
+                float(self.coherence_error(U, band, rank_tol))}
         return BuffetingResult("covariance", U, rms, info=info)
 
     def covariance_load_psd(self, f, U: float, *, band=None, tol: float = 0.02,
@@ -718,27 +739,31 @@ class Buffeting:
             out += (np.abs(H) ** 2)[:, None, None] * np.outer(v, v)[None]
         return out
 
-    def coherence_error(self, U: float, band=None) -> float:
-        """Largest relative Frobenius error of ``S_ff`` in the covariance method's basis."""
+    def coherence_error(self, U: float, band=None, rank_tol: float = 1e-4) -> float:
+        """Largest relative Frobenius error of ``S_ff`` in the covariance method's basis,
+        in the response-scaled coordinates of the basis (:meth:`_basis`)."""
         if self.is_coherent:
             return 0.0
         f = self.frequency_grid(U, band, n_base=60, n_peak=7)
         exact = self.load_psd(f, U)
         approx = np.zeros_like(exact)
-        basis = self._basis(U, band)
+        basis = self._basis(U, band, rank_tol)
         scale = (0.5 * self.rho * U * self.structure.B) ** 2
         chi2 = np.abs(self.chi(f, U)) ** 2
         for c, comp in enumerate(COMPONENTS):
             if basis[c] is None:
                 continue
-            V = basis[c][0]
+            P, V = basis[c]
             S = self.turbulence.psd(comp, f, U) * chi2 * scale
-            K = coherent_products(V.T @ self._E[c], self._points,
+            K = coherent_products(P.T @ self._E[c], self._points,
                                   self.turbulence.decay(comp) * f / U)
-            d = np.einsum("frr->fr", K)
-            approx += S[:, None, None] * np.einsum("ir,fr,jr->fij", V, d, V)
-        num = np.linalg.norm(exact - approx, axis=(1, 2))
-        den = np.linalg.norm(exact, axis=(1, 2))
+            dr = np.einsum("frr->fr", K)
+            approx += S[:, None, None] * np.einsum("ir,fr,jr->fij", V, dr, V)
+        k = np.abs(np.diag(self.structure.stiffness))
+        d = np.where(k > 0, 1.0 / np.where(k > 0, k, 1.0), 1.0)
+        D2 = d[:, None] * d[None, :]
+        num = np.linalg.norm((exact - approx) * D2, axis=(1, 2))
+        den = np.linalg.norm(exact * D2, axis=(1, 2))
         ok = den > 1e-12 * den.max()
         return float(np.max(num[ok] / den[ok]))
 
@@ -866,7 +891,17 @@ def white_noise_covariance(A: np.ndarray, B: np.ndarray, psd: float = 1.0) -> np
     """
     from scipy.linalg import solve_continuous_lyapunov
 
-    P = solve_continuous_lyapunov(A, -0.5 * psd * (B @ B.T))
+    A = np.asarray(A, dtype=float)
+    Q = 0.5 * psd * (B @ B.T)
+    lam, V = np.linalg.eig(A)
+    if np.linalg.cond(V) < 1e8:
+        # in the eigenbasis: Pt_ij = -Qt_ij / (lam_i + lam_j), exact for a stable A and
+        # free of scipy's relative test on lam_i + lam_j (lightly damped modes of a
+        # matrix with large entries trip it)
+        Vi = np.linalg.inv(V)
+        P = (V @ (-(Vi @ Q @ Vi.T) / (lam[:, None] + lam[None, :])) @ V.T).real
+    else:
+        P = solve_continuous_lyapunov(A, -Q)
     return 0.5 * (P + P.T)
 
 
@@ -937,3 +972,117 @@ def white_noise_response(structure, model, U: float, rho: float, psd) -> np.ndar
     root = vec * np.sqrt(np.clip(lam, 0.0, None))
     P = white_noise_covariance(A, asm.B @ root, 1.0)
     return P[:N, :N]
+
+
+# --------------------------------------------------------------------------- cases
+
+#: The IABSE TG3.1 benchmark's turbulence for its buffeting steps
+#: (``shared/data/iabse-tg31``: section-models.json for 1.1a and 1.1c,
+#: full-bridge-2a-wind.json for 2a); 1.1a has no u turbulence.
+IABSE_TURBULENCE = {
+    "iabse-1.1a": dict(Iu=0.0, Iw=0.05, Lu=200.0, Lw=20.0),
+    "iabse-1.1c": dict(Iu=0.1, Iw=0.05, Lu=200.0, Lw=20.0),
+    "iabse-2a": dict(Iu=0.1, Iw=0.05, Lu=200.0, Lw=20.0, Cu=10.0, Cw=6.5),
+}
+#: The flat plate's static slopes (section-models.json, step 1.1a).
+_FLAT_PLATE_STATIC = dict(Cd=0.0, dCd=0.0, Cl=0.0, dCl=2 * np.pi, Cm=0.0, dCm=np.pi / 2)
+
+
+@dataclass(frozen=True, eq=False)
+class BuffetingCase:
+    """A :class:`Buffeting` model read from a bridge case, with what was decided.
+
+    Attributes
+    ----------
+    name : str
+    buffeting : Buffeting
+    notes : tuple of str
+        Each convention decision, one sentence.
+    """
+
+    name: str
+    buffeting: Buffeting
+    notes: tuple[str, ...]
+
+
+def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | None = None,
+                        gauss: int = 2, subdivide: int = 4) -> BuffetingCase:
+    """A buffeting model from a bridge case (:func:`indicial.bridges.read_bridge_case`).
+
+    Static coefficients: the case's ``[bridge.aerodynamics] static`` table (and ``D``),
+    the flat plate's ``dCl = 2 pi``, ``dCm = pi / 2`` for a flat-plate case. Their moment
+    is taken in the sense of the case's torsion: where the mode shapes are read with
+    ``alpha = +rx`` (the IABSE 2a benchmark's recipe), ``Cm`` and ``dCm`` change sign,
+    which is the benchmark's "flip, then use Cm and dCm as given" (``shared/design/
+    full-bridge.md``); on the section cases (``theta`` nose-down in the source) the
+    benchmark's load matrix with its moment negated is the library's nose-up one.
+    Turbulence: a ``[bridge.wind]`` table of the file (keys of :class:`Turbulence`),
+    else the benchmark's values for the IABSE cases; ``turbulence`` overrides keys.
+    Admittance: ``[bridge.wind] admittance``, else Davenport's (the benchmark's).
+    Self-excited forces: the case's load model, else a rational (Roger) fit with two
+    lags of its flutter derivatives (:func:`indicial.rational.fit_rational`).
+
+    Raises
+    ------
+    ValueError
+        If the case has no turbulence and none is given, or no static coefficients.
+    """
+    from .bridges import read_bridge_case
+
+    case = read_bridge_case(name_or_path)
+    notes = []
+    table = {}
+    if case.path is not None:
+        try:
+            import tomllib
+        except ModuleNotFoundError:  # Python < 3.11
+            import tomli as tomllib
+        with open(case.path, "rb") as fh:
+            table = tomllib.load(fh).get("bridge", {})
+    aero = table.get("aerodynamics", {})
+    static = aero.get("static")
+    if static is None and aero.get("kind") == "flat-plate":
+        static = dict(_FLAT_PLATE_STATIC)
+        notes.append("Static coefficients of the flat plate: dCl = 2 pi, dCm = pi/2 (nose-up), "
+                     "no drag (IABSE section-models.json, step 1.1a).")
+    if static is None:
+        raise ValueError(
+            f"coefficients: the case {case.name!r} has no static coefficients "
+            f"([bridge.aerodynamics] static), which buffeting forces need")
+    static = dict(static)
+    if "D" in aero and "D" not in static:
+        static["D"] = aero["D"]
+    convention = table.get("modes", {}).get("convention", "")
+    if "rx-nose-up" in convention:
+        static["Cm"], static["dCm"] = -static["Cm"], -static["dCm"]
+        notes.append("Torsion alpha = +rx (the benchmark's recipe): its Cm and dCm enter with "
+                     "reversed sign, i.e. the benchmark's flip with Cm, dCm as given.")
+    coefficients = StaticCoefficients.from_mapping(static)
+    wind = dict(table.get("wind", {}))
+    adm = wind.pop("admittance", None)
+    base = {k: wind[k] for k in ("Iu", "Iw", "Lu", "Lw", "kind", "Cu", "Cw") if k in wind}
+    if not base:
+        if case.name not in IABSE_TURBULENCE:
+            if not turbulence:
+                raise ValueError(
+                    f"turbulence: the case {case.name!r} has no [bridge.wind] table; give "
+                    f"Iu, Iw, Lu, Lw")
+        else:
+            base = dict(IABSE_TURBULENCE[case.name])
+            notes.append(f"Turbulence of the IABSE TG3.1 benchmark: {base} (von Karman, "
+                         f"Davenport coherence).")
+    base.update(turbulence or {})
+    turb = Turbulence(**base)
+    if admittance is None:
+        admittance = adm or "davenport"
+    model = case.load_model
+    if model is None:
+        from .rational import fit_rational
+
+        fit = fit_rational(case.aerodynamics, n_lags=2)
+        model = fit.model
+        notes.append(f"Self-excited forces: Roger rational fit with two lags of the case's "
+                     f"flutter derivatives ({fit!r}).")
+    buf = Buffeting(case.structure, model, case.rho, coefficients, turb, admittance=admittance,
+                    gauss=gauss, subdivide=subdivide)
+    return BuffetingCase(case.name, buf, tuple(notes))

@@ -303,3 +303,30 @@ def test_iabse_section_inputs_match_the_benchmark_file():
     sc = data["static_coefficients"]
     assert (sc["dCl"], sc["dCm"]) == (FLAT.dCl, FLAT.dCm)
     assert (data["wind"]["Iw"], data["wind"]["Lwx"]) == (TURB_11A.Iw, TURB_11A.Lw)
+
+
+# --------------------------------------------------------------------------- CLI
+
+
+def test_cli_buffeting_writes_rms_per_method_and_speed(tmp_path, capsys):
+    import json
+
+    from indicial.cli import main
+
+    out = tmp_path / "buf"
+    status = main(["buffeting", "iabse-1.1a", "--U", "15", "30", "--method",
+                   "spectral,covariance", "--out", str(out), "--no-plot"])
+    assert status == 0
+    data = json.loads((out / "buffeting.json").read_text())
+    assert [(r["method"], r["U"]) for r in data["results"]] == [
+        ("spectral", 15.0), ("covariance", 15.0), ("spectral", 30.0), ("covariance", 30.0)]
+    assert set(data["results"][0]["rms"]) == {"vertical", "torsion"}
+    assert data["units"]["rms"] == {"lateral": "m", "vertical": "m", "torsion": "rad"}
+    s, c = data["results"][2]["rms"], data["results"][3]["rms"]
+    assert c["vertical"] == pytest.approx(s["vertical"], rel=0.01)
+    capsys.readouterr()
+    for bad, named in ((["--method", "montecarlo"], "--method"), (["--Iw", "-0.1"], "--Iw")):
+        with pytest.raises(SystemExit) as stop:
+            main(["buffeting", "iabse-1.1a", "--U", "15", *bad])
+        assert stop.value.code == 2
+        assert named in capsys.readouterr().err

@@ -1,0 +1,178 @@
+"""``indicial buffeting CASE --U 15 30 45 60``: RMS of the buffeting response.
+
+For each wind speed and method (``--method spectral,covariance,time``) the RMS of each
+response (``lateral``, ``vertical``, ``torsion`` on a section; ``vertical@X`` etc. on a
+bridge at the positions ``--nodes X ...``, default midspan and quarter span) is
+printed and written to ``buffeting.json`` (``results[]`` with ``method``, ``U``,
+``rms`` in m or rad, and a ``units`` table), with the response PSDs as
+``buffeting-psd.png`` (log-log; for the time method the Welch estimate over the
+target, the spectral PSD). Turbulence parameters come from the case (the IABSE cases
+carry the benchmark's) and can be overridden (``--Iu --Iw --Lu --Lw --Cu --Cw``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+METHODS = ("spectral", "covariance", "time")
+ADMITTANCES = ("none", "davenport", "sears", "kuessner")
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not value > 0 or value != value or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+    return value
+
+
+def _non_negative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
+    return value
+
+
+def _methods(text: str) -> tuple[str, ...]:
+    items = tuple(t.strip() for t in text.split(",") if t.strip())
+    bad = [t for t in items if t not in METHODS]
+    if not items or bad:
+        raise argparse.ArgumentTypeError(
+            f"must be methods among {', '.join(METHODS)} separated by commas, got {text!r}")
+    return items
+
+
+def _node(text: str) -> str:
+    try:
+        float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be a position along the span [m], got {text!r}") from None
+    return text
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("case", metavar="CASE",
+                        help="bridge case file (.toml) or a shipped one: iabse-1.1a, "
+                             "iabse-1.1c, iabse-2a")
+    parser.add_argument("--U", nargs="+", type=_positive, required=True, metavar="U",
+                        help="mean wind speeds [m/s]")
+    parser.add_argument("--method", type=_methods, default=("spectral", "covariance"),
+                        help="spectral, covariance, time, comma-separated "
+                             "(default spectral,covariance)")
+    parser.add_argument("--nodes", nargs="+", type=_node, default=None, metavar="X",
+                        help="response positions along a bridge [m], written as given "
+                             "(default midspan and quarter span)")
+    parser.add_argument("--admittance", choices=ADMITTANCES, default=None,
+                        help="aerodynamic admittance (default: the case's, else davenport)")
+    for name, what in (("Iu", "along-wind turbulence intensity [-]"),
+                       ("Iw", "vertical turbulence intensity [-]"),
+                       ("Lu", "along-wind integral length scale [m]"),
+                       ("Lw", "vertical integral length scale [m]"),
+                       ("Cu", "Davenport decay constant of u [-]"),
+                       ("Cw", "Davenport decay constant of w [-]")):
+        kind = _positive if name.startswith("L") else _non_negative
+        parser.add_argument(f"--{name}", type=kind, default=None,
+                            help=f"{what} (default: the case's)")
+    parser.add_argument("--duration", type=_positive, default=3600.0,
+                        help="time method: simulated record [s] (default 3600)")
+    parser.add_argument("--dt", type=_positive, default=None,
+                        help="time method: step [s] (default 1/(20 f_max))")
+    parser.add_argument("--seed", type=int, default=1, help="time method: wind seed (default 1)")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="output folder (default indicial-output/buffeting-CASE)")
+    parser.add_argument("--no-plot", action="store_true", help="do not draw the PSD figure")
+
+
+def run(args) -> int:
+    from . import _files
+    from .buffeting import read_buffeting_case
+
+    started = time.time()
+    overrides = {k: getattr(args, k) for k in ("Iu", "Iw", "Lu", "Lw", "Cu", "Cw")
+                 if getattr(args, k) is not None}
+    admittance = args.admittance
+    if admittance == "kuessner":
+        from .functions import kuessner
+
+        admittance = kuessner()
+    bc = read_buffeting_case(args.case, admittance=admittance, turbulence=overrides)
+    buf = bc.buffeting
+    nodes = args.nodes
+    if buf.structure.n_nodes == 1 and nodes is not None:
+        raise ValueError("--nodes: the case is a section (one strip); give --nodes only for "
+                         "a bridge")
+    results, psds = [], []
+    for U in args.U:
+        for method in args.method:
+            kwargs = {}
+            if method == "time":
+                kwargs = dict(duration=args.duration, dt=args.dt, seed=args.seed)
+            t0 = time.time()
+            res = buf.run(U, method, nodes, **kwargs)
+            seconds = time.time() - t0
+            rms = {k: v for k, v in res.rms.items() if not k.startswith("q:")}
+            info = {k: v for k, v in res.info.items()
+                    if k in ("filter_error", "coherence_error", "n_states", "rms_standard_error",
+                             "duration", "dt", "seed")}
+            if "rms_standard_error" in info:
+                info["rms_standard_error"] = {k: v for k, v in info["rms_standard_error"].items()
+                                              if not k.startswith("q:")}
+            results.append({"method": method, "U": U, "rms": rms, "seconds": seconds,
+                            "info": info})
+            psds.append(res)
+            cells = "  ".join(f"{k} {v:.4g}" for k, v in rms.items())
+            print(f"U = {U:g} m/s  {method:<10s}  {cells}", flush=True)
+    out = _files.output_dir(args.out or Path("indicial-output") / f"buffeting-{bc.name}")
+    units = {"U": "m/s", "rms": {"lateral": "m", "vertical": "m", "torsion": "rad"},
+             "seconds": "s", "duration": "s", "dt": "s",
+             "filter_error": "relative PSD error of the shaping filters over the band",
+             "coherence_error": "relative error of the modal load spectra in the load basis",
+             "rms_standard_error": "relative standard error of the RMS (record length)"}
+    data = {"case": bc.name, "notes": list(bc.notes), "admittance": str(args.admittance or
+            "case default"), "turbulence": vars_of(buf.turbulence), "nodes": nodes,
+            "results": results, "units": units, "seconds": time.time() - started}
+    _files.write_json(out / "buffeting.json", data)
+    if not args.no_plot:
+        _plot(psds, out / "buffeting-psd.png", bc.name)
+    print(f"wrote {out / 'buffeting.json'}")
+    return 0
+
+
+def vars_of(turb) -> dict:
+    return {k: getattr(turb, k) for k in ("Iu", "Iw", "Lu", "Lw", "kind", "Cu", "Cw")}
+
+
+def _plot(results, path, name) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import _files
+
+    with_psd = [r for r in results if r.psd is not None]
+    if not with_psd:
+        return
+    names = [k for k in with_psd[0].psd if not k.startswith("q:")]
+    fig, axes = plt.subplots(len(names), 1, figsize=(7, 2.4 * len(names)), squeeze=False)
+    for ax, nm in zip(axes[:, 0], names):
+        for r in with_psd:
+            ok = r.f > 0
+            style = "-" if r.method == "spectral" else "."
+            ax.loglog(r.f[ok], r.psd[nm][ok], style, ms=2, label=f"{r.method}, U = {r.U:g}")
+        ax.set_ylabel(f"{nm} PSD")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[-1, 0].set_xlabel("f [Hz]")
+    axes[0, 0].legend(fontsize=7)
+    axes[0, 0].set_title(f"{name}: one-sided response PSD [m^2/Hz, rad^2/Hz]")
+    fig.tight_layout()
+    _files.save_figure(fig, path)
+    plt.close(fig)
