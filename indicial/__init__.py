@@ -59,6 +59,8 @@ _EXPORTS = {
     "onset_sensitivity": "identify", "flutter_weights": "identify",
     "read_case": "cases", "write_case": "cases",
     "PlausibilityWarning": "_checks",
+    "Buffeting": "buffeting", "StaticCoefficients": "buffeting", "read_buffeting_case": "buffeting",
+    "Turbulence": "turbulence", "simulate_wind": "turbulence", "shaping_filter": "turbulence",
 }
 _SUBMODULES = ("presets", "plotting", "cases")
 

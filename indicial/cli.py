@@ -30,6 +30,7 @@ COMMANDS = {
     "fit": ("indicial.commands", "fit an indicial model to flutter derivatives, written as a case file"),
     "bench": ("indicial.bench", "benchmark the paper's full-history solver against the recursive engine"),
     "study": ("indicial.studies", "flutter onsets (or another analysis) over a parameter grid or Monte Carlo samples, on Dask"),
+    "buffeting": ("indicial.buffeting_cli", "buffeting RMS and PSD of a case at wind speeds: spectral, covariance (Lyapunov), time"),
 }
 
 
