@@ -1102,8 +1102,12 @@ def fit_indicial(
     the ``n_starts`` searches the one of lowest cost that passes the check is
     returned (the lowest-cost one if none does). Measured on the 32 Langenuen series
     (``benchmarks/bench_identify.py``, heavy section of issue 11), two groups: onset
-    within 4.3 % of p-k on the data in all 28 series with a p-k onset, median 0.78 %;
-    the derivatives alone: 18 of 28 within 5 %, median 4.5 %.
+    within 5 % of p-k on the data in 27 of the 28 series with a p-k onset, median
+    0.83 %; the 28th is flagged (there p-k on the data reports the heave branch at
+    87.18 m/s although the torsion branch crosses first, at about 87.08 m/s, in the
+    same grid step; with the p-k analysis of commit e58c18d, which reported the
+    torsion branch, all 28 are within 4.3 %, median 0.78 %). The derivatives alone:
+    18 of 28 within 5 %, median 4.5 %.
 
     Examples
     --------

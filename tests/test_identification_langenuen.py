@@ -43,7 +43,8 @@ def test_two_groups_fitted_for_the_section_reproduce_pk_on_the_data(
         shared_data, campaign, height, block):
     """Issue 11's target with two groups: the onset within 5 % of p-k on the measured
     derivatives, on the same branch and frequency (the check passes). Measured
-    (benchmark, all 28 series with a p-k onset): worst 4.3 %; here -3.5 % and +1.4 %."""
+    (benchmark, the 28 series with a p-k onset): 27 within 5 %, the other flagged;
+    here -3.5 % and +1.4 %."""
     fd = series(shared_data, campaign, height, block)
     fit = fit_indicial(fd, 2, section=HEAVY, rho=RHO, U_range=U_RANGE)
     ref = eigen_flutter(HEAVY, fd, RHO, U_min=U_RANGE[0], U_max=U_RANGE[1])
