@@ -37,7 +37,9 @@ that a decaying response never runs on in (slow) subnormal arithmetic.
 
 The small dense kernels (``expm``, the blocked products) run with one BLAS thread in
 both NumPy's and SciPy's pools (:mod:`indicial._threads`; ``INDICIAL_BLAS_THREADS`` or
-``indicial._threads.set_blas_threads`` to change it).
+``indicial._threads.set_blas_threads`` to change it): for the whole of a
+:func:`simulate`, and while a :func:`stream` is being consumed (until it ends or is
+closed, so that the pools' workers are not woken between chunks).
 
 :func:`stream` yields the response chunk by chunk (bounded memory for any length);
 :func:`simulate` returns the whole record (optionally every ``keep_every``-th
@@ -656,14 +658,17 @@ def stream(
 
 def _stream(disc: Discrete, U: float, n_steps: int, x0: np.ndarray, f, keep: int,
             chunk: int) -> Iterator[Response]:
-    for idx, Y in _chunks(disc, n_steps, x0, f, keep, chunk):
-        N = disc.n_coordinates
-        Y = Y.T
-        yield Response(
-            t=idx * disc.dt, q=Y[:N], qdot=Y[N:2 * N], forces=Y[2 * N:], U=U,
-            method="recursive", dt=disc.dt * keep, coordinates=disc.coordinates,
-            force_names=disc.force_names,
-        )
+    # One BLAS limit for the whole stream (released when it ends or is closed): giving
+    # the threads back between chunks would wake the pools' spinning workers each time.
+    with _threads.limited():
+        for idx, Y in _chunks(disc, n_steps, x0, f, keep, chunk):
+            N = disc.n_coordinates
+            Y = Y.T
+            yield Response(
+                t=idx * disc.dt, q=Y[:N], qdot=Y[N:2 * N], forces=Y[2 * N:], U=U,
+                method="recursive", dt=disc.dt * keep, coordinates=disc.coordinates,
+                force_names=disc.force_names,
+            )
 
 
 def _record(disc: Discrete, U: float, n_steps: int, x0: np.ndarray, f, keep: int,
@@ -873,6 +878,7 @@ def simulate(
     x = initial_state(x0, st)
     f = check_forces(forces, n_steps + 1, st)
     keep = _check_keep_every(keep_every)
-    disc = discretise(st, model, U, rho, dt, hold)
-    _checks.at_rest(x, f)
-    return _record(disc, float(U), n_steps, x, f, keep)
+    with _threads.limited():  # one BLAS limit for the whole run
+        disc = discretise(st, model, U, rho, dt, hold)
+        _checks.at_rest(x, f)
+        return _record(disc, float(U), n_steps, x, f, keep)

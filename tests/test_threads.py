@@ -81,3 +81,19 @@ def test_results_do_not_depend_on_the_setting():
     with _threads.blas_threads(None):
         b = simulate(*args)
     np.testing.assert_allclose(a.alpha, b.alpha, rtol=0, atol=1e-14)
+
+
+def test_a_stream_holds_one_limit_until_it_ends_or_is_closed():
+    from indicial import stream
+
+    before = pools()
+    s = stream(presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL, 11.0, 1.25, 2.0, 1e-3,
+               (0.0, 0.01, 0.0, 0.0), chunk=256)
+    next(s)
+    assert pools() == [1] * len(before)  # no switching back and forth between chunks
+    s.close()
+    assert pools() == before
+    for _ in stream(presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL, 11.0, 1.25, 0.5,
+                    1e-3, (0.0, 0.01, 0.0, 0.0), chunk=128):
+        pass
+    assert pools() == before
