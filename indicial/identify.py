@@ -1333,7 +1333,21 @@ def _unstable_branches(reference) -> set:
 
 
 def _onset_std(layout, fit, sensitivity, U_red, w):
-    """Linearised standard deviation of the onset (see ``FitResult.onset_std``).
+    """Linearised standard deviation of the onset (see ``FitResult.onset_std``) of a
+    fit of the paper's model: :func:`_sandwich_std` with the layout's Jacobian."""
+    data = fit.data.as_array()
+    scale = _scales(data)[:, None]
+    U = fit.data.U_red
+    free = np.array([name not in fit.at_bounds for name in layout.names])
+    J = (layout.jacobian(fit.x, U) / scale[:, :, None]).reshape(8 * U.size, layout.p)
+    dX = layout.jacobian(fit.x, np.array([float(U_red)]))[:, 0, :]  # (8, p)
+    g = np.array([sensitivity.absolute[k] for k in NAMES]) @ dX
+    r = ((fit.fitted.as_array() - data) / scale).ravel()
+    return _sandwich_std(J[:, free], r, w.ravel(), g[free])
+
+
+def _sandwich_std(J, r, wv, g):
+    """``sqrt(g^T C g)`` with the weighted fit's parameter covariance ``C``.
 
     With weights ``w`` the parameters' covariance is the sandwich
     ``A^+ (J^T W^2 R^2 W^2 J) A^+``, ``A = J^T W^2 J``, of the scaled (unweighted)
@@ -1341,23 +1355,12 @@ def _onset_std(layout, fit, sensitivity, U_red, w):
     ``R = diag(r_i / (1 - h_ii))`` (the heteroscedasticity-consistent form HC3 of
     MacKinnon & White 1985, doi:10.1016/0304-4076(85)90158-7): each point's scatter
     is its own residual, so a derivative the weights leave unfitted, whose misfit is
-    not noise, enters only with its small weight. Parameters on a bound are held, directions the
-    data do not determine (singular values of ``W J`` below ``1e-8`` of the largest)
-    are left out.
+    not noise, enters only with its small weight. Parameters on a bound are left out
+    by the caller, directions the data do not determine (singular values of ``W J``
+    below ``1e-8`` of the largest) here. ``None`` without more data than parameters.
     """
-    data = fit.data.as_array()
-    scale = _scales(data)[:, None]
-    U = fit.data.U_red
-    n = U.size
-    x = fit.x
-    free = np.array([name not in fit.at_bounds for name in layout.names])
-    J = (layout.jacobian(x, U) / scale[:, :, None]).reshape(8 * n, layout.p)[:, free]
-    r = ((fit.fitted.as_array() - data) / scale).ravel()
-    wv = w.ravel()
     used = wv > 0
-    m = int(used.sum())
-    dof = m - int(free.sum())
-    if dof <= 0:
+    if int(used.sum()) - J.shape[1] <= 0:
         return None
     WJ = wv[:, None] * J
     _, S, Vt = np.linalg.svd(WJ, full_matrices=False)
@@ -1368,9 +1371,8 @@ def _onset_std(layout, fit, sensitivity, U_red, w):
     r3 = r / np.maximum(1.0 - leverage, 1e-3)
     W2J = (wv**2 * r3)[:, None] * J
     cov = A_pinv @ (W2J.T @ W2J) @ A_pinv
-    dX = layout.jacobian(x, np.array([float(U_red)]))[:, 0, :][:, free]  # (8, p_free)
-    g = np.array([sensitivity.absolute[k] for k in NAMES]) @ dX
     return float(np.sqrt(max(g @ cov @ g, 0.0)))
+
 
 # ------------------------------------------------ the general load model, separably
 
@@ -1787,8 +1789,33 @@ def fit_general(
     )
     if structure is not None:
         onset, flags = verdict
+        std = None
+        if sensitivity is not None and onset.found and onset.kind == "flutter":
+            # the projection's variables: [c, log b] per force, at the data (scaled,
+            # unweighted) and at the model's flutter reduced velocity
+            scale = _scales(data)
+            ones = np.ones((8, n)) / scale[:, None]
+            at = [_GeneralSeparable(f, spec, data, ones, U_red) for f in _FORCES_2D]
+            at_c = [_GeneralSeparable(f, spec, np.zeros((8, 1)), np.ones((8, 1)),
+                                      np.array([float(onset.U_red)])) for f in _FORCES_2D]
+            J = np.zeros((8 * n, len(x_all)))
+            dX = np.zeros((8, len(x_all)))
+            col = 0
+            for i_p, (p, pc, th) in enumerate(zip(at, at_c, split(best.x))):
+                c = problems[i_p].solve(th)[0]
+                nf = p.fixed.shape[1]
+                A, D = p.columns(th)
+                Ac, Dc = pc.columns(th)
+                width = A.shape[1] + D.shape[1]
+                J[4 * n * i_p:4 * n * (i_p + 1), col:col + width] = np.hstack([A, D * c[nf:]])
+                dX[4 * i_p:4 * (i_p + 1), col:col + width] = np.hstack([Ac, Dc * c[nf:]])
+                col += width
+            free = np.array(active) == 0
+            g = np.array([sensitivity.absolute[k] for k in NAMES]) @ dX
+            r = (err / scale[:, None]).ravel()
+            std = _sandwich_std(J[:, free], r, w.ravel(), g[free])
         fit = replace(fit, onset=onset, reference=reference, onset_flags=flags,
-                      sensitivity=sensitivity,
+                      onset_std=std, sensitivity=sensitivity,
                       message=fit.message + "".join(f"; {f}" for f in flags))
     return _with_flags(fit)
 

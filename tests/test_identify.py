@@ -770,3 +770,21 @@ def test_compare_groups_never_recommends_a_flagged_candidate():
     assert pick is one and "closest" in rule
     pick, rule = _recommend((flagged(one), flagged(two)), cmp.reference, 0.02)
     assert pick is None and "every candidate is flagged" in rule
+
+
+def test_general_fit_onset_std_matches_the_scatter_over_noisy_fits():
+    """fit_general's linearised onset uncertainty against the spread of 10 fits to
+    independently noisy Tables 2-3 data (3 % of each RMS, seeds 0-9), four terms of one
+    group each with their own slopes, fitted for the section. Measured over seeds
+    0-15: spread 0.20 m/s, predicted median 0.18 m/s."""
+    from indicial.identify import fit_general
+
+    section, model = CASES["streamlined"]
+    terms = {(f, i): 1 for f in ("lift", "moment") for i in ("heave_velocity", "torsion")}
+    onsets, stds = [], []
+    for seed in range(10):
+        data = noisy(model, np.linspace(1.0, 20.0, 16), seed)[0]
+        fit = fit_general(data, terms, section=section, rho=RHO, n_starts=1)
+        onsets.append(fit.onset.U)
+        stds.append(fit.onset_std)
+    assert 0.5 < np.median(stds) / np.std(onsets, ddof=1) < 2.0
