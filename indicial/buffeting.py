@@ -78,6 +78,7 @@ aeroelastic forces for bridge deck sections", J. Wind Eng. Ind. Aerodyn. 91 (200
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -561,39 +562,49 @@ class Buffeting:
 
     # covariance ---------------------------------------------------------------
 
-    def _basis(self, U: float, band, rank_tol: float = 1e-4):
-        """Frequency-independent load basis per gust component, cached.
+    def _n_band(self, comp: str, U: float, band) -> tuple[float, float]:
+        """The band in reduced frequency ``n = f L / V``, widened to half decades so that
+        nearby wind speeds share the filters and the load basis (both depend on ``n``
+        only)."""
+        lo, hi = self.check_band(U, band)
+        L = self.turbulence.length(comp)
+        return (float(10 ** (np.floor(2 * np.log10(lo * L / U)) / 2)),
+                float(10 ** (np.ceil(2 * np.log10(hi * L / U)) / 2)))
+
+    def _basis(self, comp: str, n_band, rank_tol: float = 1e-4):
+        """Frequency-independent load basis of one gust component, cached.
 
         ``S_ff(f) ~ V diag(P^T S_ff(f) P) V^T``: ``W`` the eigenvectors of the load
-        matrix averaged over the band in response-scaled coordinates ``D = diag(1/K_jj)``
-        (a proper orthogonal decomposition of the static response to the loads), keeping
-        eigenvalues above ``rank_tol`` times the largest; ``P = D W`` projects the loads on
-        a channel, ``V = D^-1 W`` is its direction. Exact (one channel) for one strip.
+        matrix averaged over the band (in ``n``, weighted by the gust spectrum and the
+        admittance) in response-scaled coordinates ``D = diag(1/K_jj)`` (a proper
+        orthogonal decomposition of the static response to the loads), keeping
+        eigenvalues above ``rank_tol`` times the largest; ``P = D W`` projects the loads
+        on a channel, ``V = D^-1 W`` is its direction. Exact (one channel) for one strip.
+        Independent of the wind speed: a function of ``n`` only.
         """
-        key = ("basis", U, None if band is None else tuple(band), rank_tol)
+        key = ("basis", comp, n_band, rank_tol)
         if key in self._cache:
             return self._cache[key]
-        k = np.abs(np.diag(self.structure.stiffness))
-        d = np.where(k > 0, 1.0 / np.where(k > 0, k, 1.0), 1.0)
-        out = []
-        for c, comp in enumerate(COMPONENTS):
-            E = self._E[c]
-            if not E.any() or self.turbulence.intensity(comp) == 0.0:
-                out.append(None)
-                continue
-            if self.is_coherent:
-                e = E[:, 0]
-                out.append((e[:, None] / (e @ e), e[:, None]))
-                continue
-            f = self.frequency_grid(U, band)
-            S = self.turbulence.psd(comp, f, U) * np.abs(self.chi(f, U)) ** 2
+        c = COMPONENTS.index(comp)
+        E = self._E[c]
+        if not E.any() or self.turbulence.intensity(comp) == 0.0:
+            out = None
+        elif self.is_coherent:
+            e = E[:, 0]
+            out = (e[:, None] / (e @ e), e[:, None])
+        else:
+            k = np.abs(np.diag(self.structure.stiffness))
+            d = np.where(k > 0, 1.0 / np.where(k > 0, k, 1.0), 1.0)
+            L = self.turbulence.length(comp)
+            n = np.r_[0.0, np.geomspace(n_band[0], n_band[1], 300)]
+            f = n / L  # at V = 1: chi and the coherence depend on n only
+            S = reduced_spectrum(n, comp, self.turbulence.kind) * np.abs(self.chi(f, 1.0)) ** 2
             mats = coherent_products(d[:, None] * E, self._points,
-                                     self.turbulence.decay(comp) * f / U)
-            M = np.trapezoid(S[:, None, None] * mats, f, axis=0)
+                                     self.turbulence.decay(comp) * n / L)
+            M = np.trapezoid(S[:, None, None] * mats, n, axis=0)
             lam, W = np.linalg.eigh(M)
-            keep = lam > rank_tol * lam.max()
-            W = W[:, keep]
-            out.append((d[:, None] * W, W / d[:, None]))
+            W = W[:, lam > rank_tol * lam.max()]
+            out = (d[:, None] * W, W / d[:, None])
         self._cache[key] = out
         return out
 
@@ -615,29 +626,27 @@ class Buffeting:
     def _channels(self, U: float, band, tol: float, max_order: int, rank_tol: float = 1e-4):
         """The covariance model's noise channels: ``(component, v, fit)``, each a filter
         (fitted in reduced frequency, cached) whose output drives the loads along ``v``."""
-        lo, hi = self.check_band(U, band)
-        basis = self._basis(U, band, rank_tol)
         out = []
-        for c, comp in enumerate(COMPONENTS):
-            if basis[c] is None:
+        for comp in COMPONENTS:
+            n_band = self._n_band(comp, U, band)
+            basis = self._basis(comp, n_band, rank_tol)
+            if basis is None:
                 continue
-            P, V = basis[c]
+            P, V = basis
             L = self.turbulence.length(comp)
-            band_n = (lo * L / U, hi * L / U)
             decay = self.turbulence.decay(comp)
             for r in range(V.shape[1]):
-                Ep = P[:, r] @ self._E[c]  # (n_points,)
+                Ep = P[:, r] @ self._E[COMPONENTS.index(comp)]  # (n_points,)
 
                 def weight(n, Ep=Ep, decay=decay, L=L):
                     n = np.atleast_1d(n)
                     if self.is_coherent:
                         return np.full(n.shape, float(Ep @ Ep))
                     return coherent_products(Ep[None], self._points, decay * n / L)[:, 0, 0]
-                key = ("fit", comp, r, band_n, tol, max_order, rank_tol,
-                       0.0 if self.is_coherent else U)
+                key = ("fit", comp, r, n_band, tol, max_order, rank_tol)
                 fit = self._cache.get(key)
                 if fit is None:
-                    fit = self._cache[key] = self._fit(comp, weight, band_n, tol, max_order)
+                    fit = self._cache[key] = self._fit(comp, weight, n_band, tol, max_order)
                 out.append((comp, V[:, r], fit))
         return out
 
@@ -681,7 +690,9 @@ class Buffeting:
         asm = self._assembly()
         N = asm.n_coordinates
         lo, hi = self.check_band(U, band)
+        t0 = time.perf_counter()
         channels = self._channels(U, band, tol, max_order, rank_tol)
+        t_fit = time.perf_counter() - t0
         blocks = []
         for comp, v, fit in channels:
             Af, Bf, Cf = self._filter(comp, fit, U)
@@ -715,7 +726,7 @@ class Buffeting:
         fits = [ch[2] for ch in channels]
         info = {"filter_error": float(max(f.max_error for f in fits)) if fits else 0.0,
                 "filter_orders": [f.order for f in fits], "n_states": int(n),
-                "n_channels": len(fits), "band": (lo, hi),
+                "n_channels": len(fits), "band": (lo, hi), "seconds_filters": t_fit,
                 "coherence_error": 0.0 if self.is_coherent else
                 float(self.coherence_error(U, band, rank_tol))}
         return BuffetingResult("covariance", U, rms, info=info)
@@ -747,13 +758,13 @@ class Buffeting:
         f = self.frequency_grid(U, band, n_base=60, n_peak=7)
         exact = self.load_psd(f, U)
         approx = np.zeros_like(exact)
-        basis = self._basis(U, band, rank_tol)
         scale = (0.5 * self.rho * U * self.structure.B) ** 2
         chi2 = np.abs(self.chi(f, U)) ** 2
         for c, comp in enumerate(COMPONENTS):
-            if basis[c] is None:
+            basis = self._basis(comp, self._n_band(comp, U, band), rank_tol)
+            if basis is None:
                 continue
-            P, V = basis[c]
+            P, V = basis
             S = self.turbulence.psd(comp, f, U) * chi2 * scale
             K = coherent_products(P.T @ self._E[c], self._points,
                                   self.turbulence.decay(comp) * f / U)

@@ -331,7 +331,7 @@ def _fit_order(target, n_grid, m, previous=None):
         return weights[:, None] * J
 
     starts = []
-    for a, b in itertools.product((-2.0, 0.0, 2.0, 4.0), (-4.0, -2.0, 0.0, 2.0)):
+    for a, b in itertools.product((-2.0, 1.0, 4.0), (-4.0, -1.0, 2.0)):
         nodes = np.linspace(lo + a, hi + b, 2 * m)
         p0, z0 = nodes[0::2], nodes[1::2][: m - 1]
         level0 = 2 * np.sum(z0) - 2 * np.sum(p0)
@@ -363,7 +363,7 @@ def _fit_order(target, n_grid, m, previous=None):
     best = None
     for _, x in tried[:2]:
         weights = ones.copy()
-        for _ in range(6):
+        for _ in range(4):
             new = solve(x, weights, 100 * x.size)
             if new is None:
                 break
