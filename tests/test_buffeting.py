@@ -330,3 +330,33 @@ def test_cli_buffeting_writes_rms_per_method_and_speed(tmp_path, capsys):
             main(["buffeting", "iabse-1.1a", "--U", "15", *bad])
         assert stop.value.code == 2
         assert named in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- IABSE 1.1a
+
+#: IABSE TG3.1 step 1.1a published response spectra (the benchmark report, as encoded
+#: in knutankv/wawi tests/test_IABSE_step11a.py::test_response_spectra): one-sided PSD
+#: per Hz of the vertical motion [m^2/Hz] and of the torsion times B/2 [m^2/Hz] at
+#: these frequencies [Hz], Davenport's admittance, flat plate without pitch inertia.
+IABSE_11A_F = [0.001, 0.01, 0.052, 0.1, 0.2, 0.234, 0.278, 0.3, 0.35]
+IABSE_11A_PSD = {
+    15: ([1.24e-01, 1.19e-01, 1.37e-01, 4.09e+00, 5.66e-04, 1.75e-04, 2.15e-04, 2.18e-05, 7.02e-06],
+         [2.53e-03, 2.39e-03, 1.56e-03, 1.85e-04, 4.94e-04, 9.05e-04, 7.07e-02, 1.02e-03, 5.71e-05]),
+    45: ([5.60e+00, 5.40e+00, 7.45e+00, 3.43e+01, 3.41e-01, 2.50e-01, 1.67e-02, 5.85e-03, 2.78e-03],
+         [1.15e-01, 1.08e-01, 8.46e-02, 1.55e-03, 2.85e-01, 1.11e+00, 7.06e-01, 1.52e-01, 2.07e-02]),
+}
+
+
+@pytest.mark.parametrize("U", sorted(IABSE_11A_PSD))
+def test_iabse_11a_response_spectra_match_the_published_ones(U):
+    from indicial.buffeting import read_buffeting_case
+
+    buf = read_buffeting_case("iabse-1.1a").buffeting  # shipped case, benchmark turbulence
+    f = np.array(IABSE_11A_F)
+    H = buf.frequency_response(f, float(U))
+    S = np.einsum("fij,fjk,flk->fil", H, buf.load_psd(f, float(U)), H.conj()).real
+    vert, tors = IABSE_11A_PSD[U]
+    # within 5 %: the largest differences (3-4 %) sit on the heave resonance at 0.1 Hz,
+    # where Jones' two-exponential Wagner function stands in for Theodorsen's C(k)
+    np.testing.assert_allclose(S[:, 0, 0], vert, rtol=0.05)
+    np.testing.assert_allclose(S[:, 1, 1] * (31.0 / 2) ** 2, tors, rtol=0.05)
