@@ -719,6 +719,10 @@ class Buffeting:
         # A P + P A^T + Q = 0: P = V Pt V^T with Pt_ij = -Qt_ij / (lam_i + lam_j)
         Qt = Vi @ Q @ Vi.T
         P = (Vs @ (-Qt / (lam[:, None] + lam[None, :])) @ Vs.T).real
+        if np.abs(A_ae @ P + P @ A_ae.T + Q).max() > 1e-8 * max(np.abs(Q).max(), 1e-300):
+            from scipy.linalg import solve_continuous_lyapunov
+
+            P = solve_continuous_lyapunov(A_ae, -Q)  # an ill-conditioned eigenbasis
         Pqq = 0.5 * (P[:N, :N] + P[:N, :N].T)
         n = n_ae + sum(b[0].shape[0] for b in blocks)
         rms = {name: float(math.sqrt(max(row @ Pqq @ row, 0.0)))
@@ -904,14 +908,25 @@ def white_noise_covariance(A: np.ndarray, B: np.ndarray, psd: float = 1.0) -> np
 
     A = np.asarray(A, dtype=float)
     Q = 0.5 * psd * (B @ B.T)
+    n = A.shape[0]
+
+    def residual(P):
+        return np.abs(A @ P + P @ A.T + Q).max() / max(np.abs(Q).max(), 1e-300)
+
+    P = None
     lam, V = np.linalg.eig(A)
     if np.linalg.cond(V) < 1e8:
         # in the eigenbasis: Pt_ij = -Qt_ij / (lam_i + lam_j), exact for a stable A and
         # free of scipy's relative test on lam_i + lam_j (lightly damped modes of a
-        # matrix with large entries trip it)
+        # matrix with large entries trip it); kept only if its residual is small
         Vi = np.linalg.inv(V)
         P = (V @ (-(Vi @ Q @ Vi.T) / (lam[:, None] + lam[None, :])) @ V.T).real
-    else:
+        if residual(P) > 1e-9:
+            P = None
+    if P is None and n <= 40:  # small (a filter with close poles): the Kronecker form
+        eye = np.eye(n)
+        P = np.linalg.solve(np.kron(eye, A) + np.kron(A, eye), -Q.reshape(-1)).reshape(n, n)
+    elif P is None:
         P = solve_continuous_lyapunov(A, -Q)
     return 0.5 * (P + P.T)
 
