@@ -56,7 +56,7 @@ from pathlib import Path
 
 import numpy as np
 
-from indicial import FlutterDerivatives, Section, eigen_flutter, flutter_onset, presets
+from indicial import FlutterDerivatives, Section, eigen_flutter, presets
 from indicial.conventions import to_scanlan
 from indicial.identify import _check_onset, fit_general, fit_indicial
 
