@@ -52,6 +52,11 @@ Response
   section (one strip, rank one) and otherwise drops the off-diagonal terms in that
   basis: ``coherence_error`` reports the largest relative Frobenius error of ``S_ff``
   on the frequency grid. The filters' own error is reported as ``filter_error``.
+  Measured (``benchmarks/bench_buffeting.py``, IABSE 2a at 45 m/s): vertical RMS within
+  0.5 % of the spectral integral, torsion 5-8 % and lateral 10-12 % above it
+  (``coherence_error`` 0.5): on a long span the fixed basis is the weak part, the
+  filters and the Lyapunov solution are not (fed with the covariance model's own load
+  spectra the spectral integral agrees to 0.1-0.5 %).
 * :meth:`Buffeting.time`: gusts at the Gauss points simulated by the spectral
   representation (:func:`indicial.turbulence.simulate_wind`), the admittance applied to
   their Fourier amplitudes (exact on the periodic record), projected on the modes and
