@@ -290,7 +290,10 @@ def benchmark(case_key: str = "streamlined", U: float = 11.69, dt: float = 1e-3,
     # product of the same size (no recursion at all), on one chunk of 2^16 steps.
     rng = np.random.default_rng(0)
     Xf, Pf = rng.standard_normal((1 << 16, n_states)), rng.standard_normal((n_states, n_states))
-    t_floor, _, _ = _median_time(lambda: Xf @ Pf, 5)
+    from . import _threads
+
+    with _threads.limited():  # the library's BLAS setting, as the engine it is compared to
+        t_floor, _, _ = _median_time(lambda: Xf @ Pf, 5)
     streaming = {
         "steps": stream_steps, "U": U_neutral, "chunk": 1 << 13,
         "time": t_stream, "time_traced": t_stream_traced,
