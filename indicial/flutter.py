@@ -632,7 +632,6 @@ def eigen_flutter(
     >>> round(r.U, 2), round(r.f, 2)
     (20.11, 6.84)
     """
-    from scipy.optimize import brentq
 
     st = as_structure(structure)
     derivatives = _derivative_source(st, derivatives)
@@ -769,21 +768,22 @@ def eigen_flutter(
     # growing: a damping ratio below -_NOISE, as for flutter_onset (round-off on an
     # undamped double root is not flutter)
     grows = re > _NOISE * np.abs(tracks[:, :valid_to])
-    crossing = None  # (branch, last computed stable point, first unstable point)
+    # every branch that first grows at the earliest unstable grid point: each is refined,
+    # and the lowest onset is the answer (two may cross inside one grid step)
+    first = {}
     for b in range(N):
         pos = np.flatnonzero(grows[b])
-        if not pos.size:
-            continue
-        i = int(pos[0])
-        if crossing is None or i < crossing[2]:
+        if pos.size:
+            i = int(pos[0])
             stable = np.flatnonzero(np.isfinite(re[b, :i]))
-            crossing = (b, int(stable[-1]) if stable.size else None, i)
+            first[b] = (int(stable[-1]) if stable.size else None, i)
+    i_min = min((i for _, i in first.values()), default=None)
+    crossings = [(b, lower, i) for b, (lower, i) in first.items() if i == i_min]
     divergence = _static_divergence(pk, st, rho) if exact else None
     if divergence is not None and not (searched[0] <= divergence[0] <= searched[1]):
         divergence = None
     result = None
-    if crossing is not None:
-        b, lower, i = crossing
+    for b, lower, i in crossings:
         if lower is None and free and not user_min and U_lo > 1e-6 * U_hi:
             # the physics starts lower than the default search: bracket from below
             return eigen_flutter(st, derivatives, rho, U_min=U_lo / 100, U_max=U_lo * 1.01,
@@ -792,31 +792,10 @@ def eigen_flutter(
             return nothing(f"the {names[b]} branch is already unstable at the lowest wind "
                            f"speed searched, U = {searched[0]:.4g} m/s; lower U_min to "
                            f"bracket the onset")
-        guess, q_guess = tracks[b, lower], shapes[:, b, lower]
-
-        def growth(u, noise=0.0):
-            got = pk.solve(u, guess, q_guess)
-            if got is None:
-                raise _OutOfRange
-            return got[0].real - noise * abs(got[0])
-
-        try:
-            clean = growth(U[lower]) < 0  # the zero of Re p itself, where it is clean
-            Uc = brentq(growth if clean else (lambda u: growth(u, _NOISE)), U[lower], U[i],
-                        xtol=1e-300, rtol=max(rtol * 1e-2, 4 * np.finfo(float).eps))
-        except _OutOfRange:
-            result = nothing("the p-k iteration left the derivatives' range while refining "
-                             "the onset")
-        else:
-            lam_c, v = pk.solve(Uc, guess, q_guess)
-            f = lam_c.imag / (2 * np.pi)
-            ratio, phase = _mode(st, v)
-            result = FlutterResult(
-                True, float(Uc), float(f), float(Uc / (f * st.B)), "flutter", names[b],
-                ratio, phase, complex(lam_c), "p-k", searched, sweep,
-                f"flutter of the {names[b]} branch at U = {Uc:.4g} m/s, f = {f:.4g} Hz",
-                _participation(st, v), _normalised(v),
-            )
+        got = _refine_branch(pk, st, names[b], U[lower], U[i], tracks[b, lower],
+                             shapes[:, b, lower], rtol, searched, sweep)
+        if result is None or (got.found and (not result.found or got.U < result.U)):
+            result = got
     if divergence is not None and (result is None or not result.found
                                    or divergence[0] < result.U):
         U_d, ratio, phase, part, shape = divergence
@@ -831,6 +810,35 @@ def eigen_flutter(
         return nothing(f"no branch becomes unstable for U in [{searched[0]:.4g}, "
                        f"{searched[1]:.4g}] m/s")
     return result
+
+
+def _refine_branch(pk, st, name, U_lo, U_hi, guess, q_guess, rtol, searched, sweep):
+    """Brent's method on the growth of one p-k branch between two grid points."""
+    from scipy.optimize import brentq
+
+    def growth(u, noise=0.0):
+        got = pk.solve(u, guess, q_guess)
+        if got is None:
+            raise _OutOfRange
+        return got[0].real - noise * abs(got[0])
+
+    try:
+        clean = growth(U_lo) < 0  # the zero of Re p itself, where it is clean
+        Uc = brentq(growth if clean else (lambda u: growth(u, _NOISE)), U_lo, U_hi,
+                    xtol=1e-300, rtol=max(rtol * 1e-2, 4 * np.finfo(float).eps))
+    except _OutOfRange:
+        return FlutterResult(False, None, None, None, None, None, None, None, None, "p-k",
+                             searched, sweep, "the p-k iteration left the derivatives' range "
+                             "while refining the onset")
+    lam_c, v = pk.solve(Uc, guess, q_guess)
+    f = lam_c.imag / (2 * np.pi)
+    ratio, phase = _mode(st, v)
+    return FlutterResult(
+        True, float(Uc), float(f), float(Uc / (f * st.B)), "flutter", name,
+        ratio, phase, complex(lam_c), "p-k", searched, sweep,
+        f"flutter of the {name} branch at U = {Uc:.4g} m/s, f = {f:.4g} Hz",
+        _participation(st, v), _normalised(v),
+    )
 
 
 def _static_divergence(pk: _PK, st: ModalStructure, rho):

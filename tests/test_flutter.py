@@ -255,3 +255,26 @@ def test_double_root_both_methods_agree_and_labels_are_stable():
     labels = {flutter_onset(dataclasses.replace(s, f_heave=8.30 + d), m, RHO).branch
               for d in (-1e-9, 0.0, 1e-9)}
     assert len(labels) == 1
+
+
+def test_pk_takes_the_branch_that_crosses_first_within_a_grid_step():
+    """Two branches that cross inside one grid step: the lower onset wins, whichever
+    branch is listed first (issue 11: heave reported at 87.18 m/s where torsion crossed
+    at 87.08 m/s). Uncoupled negative damping: heave alone at 17.18 m/s, torsion alone
+    at 26.09 * 0.002 / 0.0031 = 16.83 m/s (its aerodynamic damping is linear in A2*)."""
+    from indicial.derivatives import ExactDerivatives
+
+    def derivatives(ch, ct):
+        def f(U_red):
+            U_red = np.asarray(U_red, dtype=float)
+            z = np.zeros_like(U_red)
+            return np.stack([ch * U_red, z, z, z, z, ct * U_red, z, z])
+        return ExactDerivatives(f)
+
+    s = presets.STREAMLINED_SECTION
+    coarse = eigen_flutter(s, derivatives(0.02, 0.0031), RHO, U_max=60.0, n_grid=4)
+    fine = eigen_flutter(s, derivatives(0.02, 0.0031), RHO, U_max=60.0, n_grid=200)
+    alone = eigen_flutter(s, derivatives(0.0, 0.0031), RHO, U_max=60.0, n_grid=200)
+    assert coarse.branch == fine.branch == "torsion"
+    assert coarse.U == pytest.approx(fine.U, rel=1e-6)
+    assert fine.U == pytest.approx(alone.U, rel=1e-6)
