@@ -878,8 +878,7 @@ def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
 def run_fit(args: argparse.Namespace) -> int:
     from . import _files
     from .cases import case_toml
-    from .flutter import flutter_onset
-    from .identify import fit_indicial
+    from .identify import compare_groups, fit_indicial
     from .io import read_flutter_derivatives
     from .plotting import plot_derivatives
 
@@ -899,16 +898,29 @@ def run_fit(args: argparse.Namespace) -> int:
     fits, files, lines = [], [], [f"{args.data}: {len(data)} reduced velocities, U_red in "
                                    f"[{data.U_red_range[0]:g}, {data.U_red_range[1]:g}]"]
     grid = np.linspace(*data.U_red_range, 200)
+    comparison = None
+    if section_case is not None:
+        # for a structure: each candidate fitted for its onset (flutter weights, the check
+        # against p-k on the data) and one recommended by compare_groups' rule
+        _progress("fit", f"fitting groups {', '.join(map(_groups_label, candidates))} for "
+                         f"{section_case.name}, with p-k on the data ({args.n_starts} starts)")
+        t0 = time.perf_counter()
+        comparison = compare_groups(data, section_case.section, rho, groups=candidates,
+                                    CL_slope=args.CL_slope, CM_slope=args.CM_slope,
+                                    seed=args.seed, n_starts=args.n_starts)
+        per_fit = (time.perf_counter() - t0) / len(candidates)
     for n, groups in enumerate(candidates):
         label = _groups_label(groups)
-        _progress("fit", f"fitting groups {label} ({args.n_starts} starts)")
-        t0 = time.perf_counter()
-        fit = fit_indicial(data, groups, CL_slope=args.CL_slope, CM_slope=args.CM_slope,
-                           seed=args.seed, n_starts=args.n_starts)
-        elapsed = time.perf_counter() - t0
-        onset = None
-        if section_case is not None:
-            onset = flutter_onset(section_case.section, fit.model, rho)
+        if comparison is None:
+            _progress("fit", f"fitting groups {label} ({args.n_starts} starts)")
+            t0 = time.perf_counter()
+            fit = fit_indicial(data, groups, CL_slope=args.CL_slope, CM_slope=args.CM_slope,
+                               seed=args.seed, n_starts=args.n_starts)
+            elapsed = time.perf_counter() - t0
+            onset = None
+        else:
+            fit, elapsed = comparison.choices[n].fit, per_fit
+            onset = fit.onset
         path = out / f"model-groups-{label}.toml"
         comments = (
             f"Indicial model fitted by 'indicial fit' to {args.data}\n"
@@ -933,9 +945,18 @@ def run_fit(args: argparse.Namespace) -> int:
             "identified": fit.identified, "flags": fit.flags, "seconds": elapsed, "case_file": str(path),
             "onset": None if onset is None else _result_dict(onset),
         })
+        if comparison is not None:
+            fits[-1].update(
+                onset_error=_finite(fit.onset_error), onset_std=_finite(fit.onset_std),
+                onset_flags=list(fit.onset_flags),
+                recommended=comparison.choices[n] is comparison.recommended)
         onset_text = "" if onset is None else (
             f"; onset {onset.U:.3f} m/s, {onset.f:.3f} Hz" if onset.found else
             f"; {onset.message}")
+        if comparison is not None and fit.onset_error is not None:
+            onset_text += f" ({100 * fit.onset_error:+.2f} % vs p-k on the data"
+            onset_text += (f", +-{100 * fit.onset_std / onset.U:.1f} %)"
+                           if fit.onset_std and onset.found else ")")
         lines.append(f"  groups {label:<8} max relative residual {fit.max_residual:.3g}, "
                      f"CL' = {fit.model.CL_slope:.4g}, CM' = {fit.model.CM_slope:.4g}"
                      f"{onset_text}")
@@ -943,6 +964,15 @@ def run_fit(args: argparse.Namespace) -> int:
             flagged = ", ".join(f"{name} ({why})" for name, why in fit.flags.items())
             lines.append(f"    not identified: {'not converged; ' if not fit.converged else ''}"
                          f"{flagged or 'see fit.json'}")
+    if comparison is not None:
+        ref = comparison.reference
+        if ref is not None:
+            lines.append(f"  p-k on the data: " + (f"{ref.U:.3f} m/s, {ref.f:.3f} Hz"
+                                                   if ref.found else ref.message))
+        lines.append(f"  {comparison.rule}")
+        for c, entry in zip(comparison.choices, fits):
+            if c.fit.onset_flags:
+                lines.append(f"    groups {entry['label']} flagged: {'; '.join(c.fit.onset_flags)}")
     plot_derivatives(None, data, panels, names=("H1", "H2", "H3", "H4", "A1", "A2", "A3", "A4"),
                      measured_label="data")
     fig.suptitle(f"{Path(args.data).name}: {data.source}\nplotted in Scanlan & Tomko's "
@@ -951,6 +981,9 @@ def run_fit(args: argparse.Namespace) -> int:
     files += [out / "fit.json", out / _files.MANIFEST]
     result = {"data": str(args.data), "source": data.source, "rho": rho,
               "section": args.section, "fits": fits, "files": [str(f) for f in files],
+              "reference": None if comparison is None or comparison.reference is None
+              else _result_dict(comparison.reference),
+              "recommendation": None if comparison is None else comparison.rule,
               "units": {"rho": "kg/m^3", "seconds": "s", "onset": RESULT_UNITS}}
     batch.json(out / "fit.json", result)
     inputs = _inputs(args)
