@@ -58,11 +58,15 @@ _EXPORTS = {
     "FitResult": "identify", "fit_general": "identify",
     "onset_sensitivity": "identify", "flutter_weights": "identify",
     "read_case": "cases", "write_case": "cases",
+    "set_blas_threads": "_threads",
+    "get_blas_threads": "_threads",
+    "blas_threads": "_threads",
+    "study": "studies",
     "PlausibilityWarning": "_checks",
     "Buffeting": "buffeting", "StaticCoefficients": "buffeting", "read_buffeting_case": "buffeting",
     "Turbulence": "turbulence", "simulate_wind": "turbulence", "shaping_filter": "turbulence",
 }
-_SUBMODULES = ("presets", "plotting", "cases")
+_SUBMODULES = ("presets", "plotting", "cases", "structure", "bridges", "rational", "studies")
 
 __all__ = sorted(_EXPORTS) + list(_SUBMODULES)
 
