@@ -68,12 +68,14 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     cov = buf.covariance(U, nodes)
     t_first = time.perf_counter() - t0
-    t_cov, cov = _median(lambda: buf.covariance(U, nodes), args.repeat)
+    t_filters = cov.info["seconds_filters"]
+    coherence_error = cov.info["coherence_error"]
+    # the Lyapunov solution with the filters fitted, without the error check
+    t_cov, cov = _median(lambda: buf.covariance(U, nodes, check=False), args.repeat)
     report["covariance"] = {
-        "seconds_first_call": t_first, "seconds_filters": cov.info["seconds_filters"]
-        if "seconds_filters" in cov.info else None, "seconds_fitted": t_cov,
+        "seconds_first_call": t_first, "seconds_filters": t_filters, "seconds_fitted": t_cov,
         "n_states": cov.info["n_states"], "filter_error": cov.info["filter_error"],
-        "coherence_error": cov.info["coherence_error"],
+        "coherence_error": coherence_error,
         "rms": {k: cov.rms[k] for k in names},
         "rel_diff_to_reference_spectral": {k: cov.rms[k] / ref.rms[k] - 1 for k in names},
         "speedup_vs_spectral_fitted": t_spec / t_cov,

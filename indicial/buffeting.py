@@ -666,7 +666,8 @@ class Buffeting:
         return Af, Bf, Cf
 
     def covariance(self, U: float, nodes=None, *, band=None, tol: float = 0.02,
-                   max_order: int = 10, rank_tol: float = 1e-4) -> BuffetingResult:
+                   max_order: int = 10, rank_tol: float = 1e-4,
+                   check: bool = True) -> BuffetingResult:
         """RMS from the stationary covariance of one LTI system (Lyapunov equation).
 
         Parameters
@@ -682,6 +683,9 @@ class Buffeting:
             Filter accuracy and largest order (:func:`indicial.turbulence.fit_filter`).
         rank_tol : float
             Load-basis channels kept: eigenvalues above ``rank_tol`` times the largest.
+        check : bool
+            Compute ``coherence_error`` (a frequency loop of the exact load spectra;
+            ``None`` in ``info`` when false). Cached per speed and band.
 
         Returns
         -------
@@ -737,7 +741,7 @@ class Buffeting:
                 "filter_orders": [f.order for f in fits], "n_states": int(n),
                 "n_channels": len(fits), "band": (lo, hi), "seconds_filters": t_fit,
                 "coherence_error": 0.0 if self.is_coherent else
-                float(self.coherence_error(U, band, rank_tol))}
+                (self._coherence_error_cached(U, band, rank_tol) if check else None)}
         return BuffetingResult("covariance", U, rms, info=info)
 
     def covariance_load_psd(self, f, U: float, *, band=None, tol: float = 0.02,
@@ -758,6 +762,12 @@ class Buffeting:
             H = np.array([(Cf @ np.linalg.solve(sk * eye - Af, Bf))[0, 0] for sk in s])
             out += (np.abs(H) ** 2)[:, None, None] * np.outer(v, v)[None]
         return out
+
+    def _coherence_error_cached(self, U, band, rank_tol):
+        key = ("coherence_error", U, None if band is None else tuple(band), rank_tol)
+        if key not in self._cache:
+            self._cache[key] = float(self.coherence_error(U, band, rank_tol))
+        return self._cache[key]
 
     def coherence_error(self, U: float, band=None, rank_tol: float = 1e-4) -> float:
         """Largest relative Frobenius error of ``S_ff`` in the covariance method's basis,
