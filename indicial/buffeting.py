@@ -853,6 +853,12 @@ class Buffeting:
         if discard is None:
             discard = 5.0 / decay.min()
         discard = _checks.non_negative("discard", discard)
+        need = 2 * self._points.size * (duration / dt) * 24.0  # Fourier amplitudes + series
+        if need > 2.0 * 2**30:
+            raise ValueError(
+                f"duration: a wind field of {duration:g} s at dt = {dt:.3g} s on "
+                f"{self._points.size} load points needs about {need / 2**30:.1f} GiB; shorten "
+                f"the record, raise dt, or use fewer points (Buffeting(gauss=2, subdivide=1))")
         wind = simulate_wind(self.turbulence, U, self._points, duration, dt, seed=seed)
         n_t = wind.t.size
         reps = int(math.ceil(discard / duration)) + 1

@@ -360,3 +360,10 @@ def test_iabse_11a_response_spectra_match_the_published_ones(U):
     # where Jones' two-exponential Wagner function stands in for Theodorsen's C(k)
     np.testing.assert_allclose(S[:, 0, 0], vert, rtol=0.05)
     np.testing.assert_allclose(S[:, 1, 1] * (31.0 / 2) ** 2, tors, rtol=0.05)
+
+
+def test_time_domain_refuses_a_wind_field_too_large_for_memory():
+    buf = Buffeting(_two_mode_bridge(), None, 1.22, FLAT, Turbulence(0.1, 0.05, 200.0, 20.0),
+                    gauss=4, subdivide=16)
+    with pytest.raises(ValueError, match="duration.*GiB.*fewer points"):
+        buf.time(20.0, duration=36000.0, dt=0.05)
