@@ -52,11 +52,11 @@ Response
   section (one strip, rank one) and otherwise drops the off-diagonal terms in that
   basis: ``coherence_error`` reports the largest relative Frobenius error of ``S_ff``
   on the frequency grid. The filters' own error is reported as ``filter_error``.
-  Measured (``benchmarks/bench_buffeting.py``, IABSE 2a at 45 m/s): vertical RMS within
-  0.5 % of the spectral integral, torsion 5-8 % and lateral 10-12 % above it
-  (``coherence_error`` 0.5): on a long span the fixed basis is the weak part, the
-  filters and the Lyapunov solution are not (fed with the covariance model's own load
-  spectra the spectral integral agrees to 0.1-0.5 %).
+  On a long span the fixed basis is the weak part, the filters and the Lyapunov
+  solution are not: on IABSE 2a the RMS from the basis' load spectra is within 4 % of
+  the exact spectral RMS (``benchmarks/bench_buffeting.py`` measures the covariance
+  method itself); splitting the frequency axis into bands with a basis each (between
+  mode clusters) brings it within 1.6 %, which is not implemented yet.
 * :meth:`Buffeting.time`: gusts at the Gauss points simulated by the spectral
   representation (:func:`indicial.turbulence.simulate_wind`), the admittance applied to
   their Fourier amplitudes (exact on the periodic record), projected on the modes and
@@ -581,10 +581,9 @@ class Buffeting:
 
         ``S_ff(f) ~ V diag(P^T S_ff(f) P) V^T``: ``W`` the eigenvectors of the load
         matrix averaged over the band (in ``n``, weighted by the gust spectrum and the
-        admittance) in response-scaled coordinates ``D = diag(1/K_jj)`` (a proper
-        orthogonal decomposition of the static response to the loads), keeping
-        eigenvalues above ``rank_tol`` times the largest; ``P = D W`` projects the loads
-        on a channel, ``V = D^-1 W`` is its direction. Exact (one channel) for one strip.
+        admittance), a proper orthogonal decomposition of the modal loads, keeping
+        eigenvalues above ``rank_tol`` times the largest; ``P = V = W`` (orthonormal).
+        Exact (one channel, ``P = e / |e|^2``, ``V = e``) for one strip.
         Independent of the wind speed: a function of ``n`` only.
         """
         key = ("basis", comp, n_band, rank_tol)
@@ -598,8 +597,9 @@ class Buffeting:
             e = E[:, 0]
             out = (e[:, None] / (e @ e), e[:, None])
         else:
-            k = np.abs(np.diag(self.structure.stiffness))
-            d = np.where(k > 0, 1.0 / np.where(k > 0, k, 1.0), 1.0)
+            # unscaled: on IABSE 2a a basis in response-scaled coordinates (D = 1/K)
+            # put lateral and torsion 5-12 % off, this one within 4 % (all outputs)
+            d = np.ones(E.shape[0])
             L = self.turbulence.length(comp)
             n = np.r_[0.0, np.geomspace(n_band[0], n_band[1], 300)]
             f = n / L  # at V = 1: chi and the coherence depend on n only
@@ -770,8 +770,8 @@ class Buffeting:
         return self._cache[key]
 
     def coherence_error(self, U: float, band=None, rank_tol: float = 1e-4) -> float:
-        """Largest relative Frobenius error of ``S_ff`` in the covariance method's basis,
-        in the response-scaled coordinates of the basis (:meth:`_basis`)."""
+        """Largest relative Frobenius error of ``S_ff`` in the covariance method's basis
+        (:meth:`_basis`) over a frequency grid."""
         if self.is_coherent:
             return 0.0
         f = self.frequency_grid(U, band, n_base=60, n_peak=7)
@@ -789,11 +789,8 @@ class Buffeting:
                                   self.turbulence.decay(comp) * f / U)
             dr = np.einsum("frr->fr", K)
             approx += S[:, None, None] * np.einsum("ir,fr,jr->fij", V, dr, V)
-        k = np.abs(np.diag(self.structure.stiffness))
-        d = np.where(k > 0, 1.0 / np.where(k > 0, k, 1.0), 1.0)
-        D2 = d[:, None] * d[None, :]
-        num = np.linalg.norm((exact - approx) * D2, axis=(1, 2))
-        den = np.linalg.norm(exact * D2, axis=(1, 2))
+        num = np.linalg.norm(exact - approx, axis=(1, 2))
+        den = np.linalg.norm(exact, axis=(1, 2))
         ok = den > 1e-12 * den.max()
         return float(np.max(num[ok] / den[ok]))
 
