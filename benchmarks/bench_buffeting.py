@@ -122,7 +122,7 @@ def main(argv=None) -> int:
             print(f"  {k:14s} ref {ref.rms[k]:.4g}  spectral {s['rel_diff_to_reference'][k]:+.2%}"
                   f"  covariance {c['rel_diff_to_reference_spectral'][k]:+.2%}")
         print(f"time: {t['load_points']} load points, wind {t['seconds_wind_per_hour']:.1f} s and "
-              f"response {t["seconds_response_per_hour"]:.3f} s per simulated hour; Monte Carlo "
+              f"response {t['seconds_response_per_hour']:.3f} s per simulated hour; Monte Carlo "
               f"over {t['monte_carlo_seeds']} seeds, (sample - spectral) / s.e.:")
         for k in names:
             print(f"  {k:14s} mean {t['z_mean'][k]:+.2f}  std {t['z_std'][k]}")
