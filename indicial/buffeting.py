@@ -943,7 +943,11 @@ def white_noise_covariance(A: np.ndarray, B: np.ndarray, psd: float = 1.0) -> np
             P = None
     if P is None and n <= 40:  # small (a filter with close poles): the Kronecker form
         eye = np.eye(n)
-        P = np.linalg.solve(np.kron(eye, A) + np.kron(A, eye), -Q.reshape(-1)).reshape(n, n)
+        try:
+            P = np.linalg.solve(np.kron(eye, A) + np.kron(A, eye),
+                                -Q.reshape(-1)).reshape(n, n)
+        except np.linalg.LinAlgError:
+            P = solve_continuous_lyapunov(A, -Q)
     elif P is None:
         P = solve_continuous_lyapunov(A, -Q)
     return 0.5 * (P + P.T)

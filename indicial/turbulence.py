@@ -316,14 +316,21 @@ def _fit_order(target, n_grid, m, previous=None):
     logt = np.log(target)
     lo, hi = 0.5 * lom2[0], 0.5 * lom2[-1]
     sign = np.r_[-np.ones(m), np.ones(m - 1)]
+    # poles and zeros stay within e^6 of the band (one far below it would make the
+    # state matrix numerically singular, and does nothing in the band)
+    lower = np.r_[np.full(2 * m - 1, lo - 6.0), -300.0]
+    upper = np.r_[np.full(2 * m - 1, hi + 6.0), 300.0]
+
+    def clip(x):
+        return np.clip(x, lower, upper)
 
     def model(x):
-        x = np.clip(x, -300.0, 300.0)
+        x = clip(x)
         terms = np.logaddexp(lom2[:, None], 2 * x[None, :-1])
         return 2 * x[-1] + terms @ sign
 
     def jac(x, weights):
-        x = np.clip(x, -300.0, 300.0)
+        x = clip(x)
         sig = 2.0 / (1.0 + np.exp(np.clip(lom2[:, None] - 2 * x[None, :-1], -700, 700)))
         J = np.empty((lom2.size, x.size))
         J[:, :-1] = sig * sign
@@ -372,7 +379,7 @@ def _fit_order(target, n_grid, m, previous=None):
             weights = np.sqrt(weights**2 * (1.0 + 4.0 * r / max(r.max(), 1e-300)))
         err = max_err(x)
         if best is None or err < best[1]:
-            best = (np.clip(x, -300.0, 300.0), err)
+            best = (clip(x), err)
     return best
 
 
