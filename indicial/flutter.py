@@ -288,7 +288,9 @@ def flutter_onset(
             sweep = FlutterSweep(U=U, frequency=np.full((st.n_coordinates, U.size), np.nan),
                                  damping=np.full((st.n_coordinates, U.size), np.nan),
                                  branches=st.branches)
-    growth = np.array([_growth(row) for row in lams])
+    mag = np.abs(lams)
+    growth = (np.where(mag > 0, lams.real / np.where(mag > 0, mag, 1.0), 0.0).max(axis=1)
+              - _NOISE)
 
     def g(u):
         with _threads.limited():
@@ -413,21 +415,33 @@ def _mac(a, b) -> np.ndarray:
     return num / np.where(den > 0, den, 1.0)
 
 
-def _assign(prev_vec, pred_lam, cand_lam, cand_vec, alive):
-    """Joint assignment of branches to candidate roots; -1 where a branch is lost."""
-    from scipy.optimize import linear_sum_assignment
+def _assign(prev_vec, pred_lam, cand_lam, cand_vec, alive, normalised=False):
+    """Joint assignment of branches to candidate roots; -1 where a branch is lost.
 
-    mac = _mac(prev_vec, cand_vec)  # (N, c)
+    With ``normalised``, the columns of both vector sets have unit norm already (the
+    modal assurance criterion is then ``|a^H b|^2``).
+    """
+    if normalised:
+        mac = np.abs(prev_vec.conj().T @ cand_vec) ** 2
+    else:
+        mac = _mac(prev_vec, cand_vec)  # (N, c)
     scale = np.maximum(np.abs(pred_lam), 1e-300)[:, None]
     dist = np.abs(cand_lam[None, :] - pred_lam[:, None]) / scale
     cost = (1.0 - mac) + dist
-    cost[~alive] = 1e3
-    rows, cols = linear_sum_assignment(cost)
+    if not alive.all():
+        cost[~alive] = 1e3
+    cols = np.argmin(cost, axis=1)
+    if len(set(cols.tolist())) == cols.size:  # every branch its own best root: no conflict
+        rows = np.arange(cols.size)
+    else:
+        from scipy.optimize import linear_sum_assignment
+
+        rows, cols = linear_sum_assignment(cost)
     out = np.full(prev_vec.shape[1], -1)
-    for r, c in zip(rows, cols):
-        # a branch whose best root shares little of its shape and moved far is lost
-        if alive[r] and not (mac[r, c] < 0.3 and dist[r, c] > 0.5):
-            out[r] = c
+    # a branch whose best root shares little of its shape and moved far is lost
+    lost = (mac[rows, cols] < 0.3) & (dist[rows, cols] > 0.5)
+    ok = alive[rows] & ~lost
+    out[rows[ok]] = cols[ok]
     return out
 
 
@@ -441,21 +455,27 @@ def _track_state_space(st: ModalStructure, U, lams, vecs):
     prev_lam = lam0.copy()
     older = None
     alive = np.ones(N, bool)
+    # the q part of every eigenvector, normalised once for the whole sweep
+    qs = vecs[:, :N, :]
+    norms = np.linalg.norm(qs, axis=1, keepdims=True)
+    qs = qs / np.where(norms > 0, norms, 1.0)
+    n0 = np.linalg.norm(prev_vec, axis=0)
+    prev_vec = prev_vec / np.where(n0 > 0, n0, 1.0)
     for k in range(n):
-        lam, vec = lams[k], vecs[k]
-        keep = lam.imag >= 0
-        cand_lam, cand_vec = lam[keep], vec[:N, keep]
+        lam = lams[k]
+        keep = lam.imag > 0
+        if np.count_nonzero(keep) < N:  # a branch may have become real
+            keep = lam.imag >= 0
+        cand_lam, cand_vec = lam[keep], qs[k][:, keep]
         pred = prev_lam if older is None else 2 * prev_lam - older
         pred = np.where(np.isfinite(pred), pred, prev_lam)
-        pick = _assign(prev_vec, pred, cand_lam, cand_vec, alive)
+        pick = _assign(prev_vec, pred, cand_lam, cand_vec, alive, normalised=True)
         older = prev_lam.copy()
-        for b in range(N):
-            if pick[b] < 0:
-                alive[b] = False
-                continue
-            tracks[b, k] = cand_lam[pick[b]]
-            prev_vec[:, b] = cand_vec[:, pick[b]]
-            prev_lam[b] = cand_lam[pick[b]]
+        found = pick >= 0
+        alive &= found
+        tracks[found, k] = cand_lam[pick[found]]
+        prev_vec[:, found] = cand_vec[:, pick[found]]
+        prev_lam[found] = cand_lam[pick[found]]
     sweep = FlutterSweep(
         U=U,
         frequency=np.abs(tracks.imag) / (2 * np.pi),
