@@ -722,7 +722,8 @@ class Buffeting:
             # (Af + lam_i I) xt_i = -(V^-1 G Pff)_i
             R = -(Vi @ G) @ Pff
             m = Af.shape[0]
-            Xt = np.stack([np.linalg.solve(Af + lam[i] * np.eye(m), R[i]) for i in range(n_ae)])
+            Xt = np.linalg.solve(Af[None] + lam[:, None, None] * np.eye(m)[None],
+                                 R[:, :, None])[:, :, 0]
             X = (Vs @ Xt).real
             Q += G @ X.T + X @ G.T
         # A P + P A^T + Q = 0: P = V Pt V^T with Pt_ij = -Qt_ij / (lam_i + lam_j)
