@@ -13,6 +13,7 @@ carry the benchmark's) and can be overridden (``--Iu --Iw --Lu --Lw --Cu --Cw``)
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
@@ -89,6 +90,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=None,
                         help="output folder (default indicial-output/buffeting-CASE)")
     parser.add_argument("--no-plot", action="store_true", help="do not draw the PSD figure")
+    parser.add_argument("--force", action="store_true",
+                        help="replace an earlier result in --out (default: keep it)")
 
 
 def run(args) -> int:
@@ -105,6 +108,15 @@ def run(args) -> int:
         admittance = kuessner()
     bc = read_buffeting_case(args.case, admittance=admittance, turbulence=overrides)
     buf = bc.buffeting
+    # the output folder is claimed before any work: an earlier result is kept unless
+    # --force, as for every command (indicial._files.claim)
+    names = ("buffeting.json", "buffeting-psd.png")
+    wanted = Path("indicial-output") / f"buffeting-{bc.name}"
+    out = _files.claim(args.out or wanted, names=names, force=args.force,
+                       explicit=args.out is not None)
+    if out != (args.out or wanted):
+        print(f"indicial buffeting: {wanted} holds an earlier result (kept; --force replaces "
+              f"it): writing to {out}", file=sys.stderr)
     nodes = args.nodes
     if buf.structure.n_nodes == 1 and nodes is not None:
         raise ValueError("--nodes: the case is a section (one strip); give --nodes only for "
@@ -130,7 +142,6 @@ def run(args) -> int:
             psds.append(res)
             cells = "  ".join(f"{k} {v:.4g}" for k, v in rms.items())
             print(f"U = {U:g} m/s  {method:<10s}  {cells}", flush=True)
-    out = _files.output_dir(args.out or Path("indicial-output") / f"buffeting-{bc.name}")
     units = {"U": "m/s", "rms": {"lateral": "m", "vertical": "m", "torsion": "rad"},
              "seconds": "s", "duration": "s", "dt": "s",
              "filter_error": "relative PSD error of the shaping filters over the band",
@@ -139,10 +150,16 @@ def run(args) -> int:
     data = {"case": bc.name, "notes": list(bc.notes), "admittance": str(args.admittance or
             "case default"), "turbulence": vars_of(buf.turbulence), "nodes": nodes,
             "results": results, "units": units, "seconds": time.time() - started}
-    _files.write_json(out / "buffeting.json", data)
+    batch = _files.Batch()
+    written = [batch.json(out / "buffeting.json", data)]
     if not args.no_plot:
-        _plot(psds, out / "buffeting-psd.png", bc.name)
-    print(f"wrote {out / 'buffeting.json'}")
+        fig = _plot(psds, bc.name)
+        if fig is not None:
+            written.append(batch.figure(fig, out / "buffeting-psd.png", dpi=120))
+    inputs = {"options": {k: (str(v) if isinstance(v, Path) else v)
+                          for k, v in vars(args).items()}, "case_name": bc.name}
+    _files.finish_run(batch, out, "buffeting", inputs, started=started)
+    print(f"wrote {', '.join(str(f) for f in written)}, {out / _files.MANIFEST}")
     return 0
 
 
@@ -150,19 +167,16 @@ def vars_of(turb) -> dict:
     return {k: getattr(turb, k) for k in ("Iu", "Iw", "Lu", "Lw", "kind", "Cu", "Cw")}
 
 
-def _plot(results, path, name) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from . import _files
+def _plot(results, name):
+    """The response PSDs as a figure (no pyplot: the caller's backend is left alone)."""
+    from matplotlib.figure import Figure
 
     with_psd = [r for r in results if r.psd is not None]
     if not with_psd:
-        return
+        return None
     names = [k for k in with_psd[0].psd if not k.startswith("q:")]
-    fig, axes = plt.subplots(len(names), 1, figsize=(7, 2.4 * len(names)), squeeze=False)
+    fig = Figure(figsize=(7, 2.4 * len(names)))
+    axes = fig.subplots(len(names), 1, squeeze=False)
     for ax, nm in zip(axes[:, 0], names):
         for r in with_psd:
             ok = r.f > 0
@@ -174,5 +188,4 @@ def _plot(results, path, name) -> None:
     axes[0, 0].legend(fontsize=7)
     axes[0, 0].set_title(f"{name}: one-sided response PSD [m^2/Hz, rad^2/Hz]")
     fig.tight_layout()
-    _files.save_figure(fig, path)
-    plt.close(fig)
+    return fig
