@@ -441,7 +441,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="a dask.distributed scheduler address (tcp://host:8786), or "
                              "threads, processes, sync, loop; default: Dask's local "
                              "processes when Dask is installed, else a plain loop")
-    parser.add_argument("--out", default=None, help="folder to write study.csv and study.json to")
+    parser.add_argument("--out", default=None, help="folder to write study.csv and study.json to "
+                                                    "(with a manifest.json)")
+    parser.add_argument("--force", action="store_true",
+                        help="replace an earlier result in --out (default: keep it)")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     parser.add_argument("--no-progress", action="store_true", help="no progress on stderr")
 
@@ -475,8 +478,9 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--analysis must be one of {', '.join(sorted(ANALYSES))}, got "
                         f"{args.analysis!r}")
     samples = study_samples(args)  # an invalid value fails its sample, recorded
-    out = None if args.out is None else _files.output_dir(args.out)
     case = _case("study", args.case)
+    out = None if args.out is None else _files.claim(
+        args.out, names=("study.csv", "study.json"), force=args.force, explicit=True)
     analysis = ANALYSES[args.analysis](case, {})
     _kind = _scheduler_kind(args.scheduler)  # an unknown scheduler fails before the run
 
@@ -493,9 +497,14 @@ def run(args: argparse.Namespace) -> int:
     res = study(analysis, samples, scheduler=args.scheduler, progress=progress)
     data = {"case": case.name, "file": str(case.path), "analysis": args.analysis,
             **res.to_dict(), "units": {**RESULT_UNITS, "damping": "-", "seconds": "s"}}
-    if out is not None:
-        res.to_csv(out / "study.csv")
-        _files.write_json(out / "study.json", data)
+    if out is not None:  # staged, then put in place together with a manifest
+        batch = _files.Batch()
+        batch.text(out / "study.csv", res.to_csv())
+        batch.json(out / "study.json", data)
+        inputs = {"options": {k: v for k, v in vars(args).items() if k != "json"},
+                  "case_file": None if case.path is None else str(case.path),
+                  "case_name": case.name}
+        _files.finish_run(batch, out, "study", inputs)
     if args.json:
         sys.stdout.write(_files.dumps_json(data))
     else:
