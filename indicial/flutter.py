@@ -446,36 +446,73 @@ def _assign(prev_vec, pred_lam, cand_lam, cand_vec, alive, normalised=False):
 
 
 def _track_state_space(st: ModalStructure, U, lams, vecs):
-    """Follow the N structural branches through the eigen-decompositions of a sweep."""
+    """Follow the N structural branches through the eigen-decompositions of a sweep.
+
+    The cost of going from root ``i`` at one wind speed to root ``j`` at the next is
+    ``1 - MAC(q_i, q_j) + |p_j - p_i| / |p_i|`` (the structural part ``q`` of the
+    eigenvectors), computed for the whole sweep at once; each branch then takes its
+    cheapest next root, jointly (Hungarian) where two want one. Roots with ``Im p > 0``
+    are the candidates, real ones too where fewer than ``N`` are complex (a branch that
+    has become overdamped, or diverges). A branch whose best root shares little of its
+    shape (MAC < 0.3) and moved far (more than half its size) ends.
+    """
+    from scipy.optimize import linear_sum_assignment
+
     N = st.n_coordinates
     lam0, q0 = st.still_air()
     n = U.size
-    tracks = np.full((N, n), complex(np.nan, np.nan))
-    prev_vec = q0
-    prev_lam = lam0.copy()
-    older = None
-    alive = np.ones(N, bool)
-    # the q part of every eigenvector, normalised once for the whole sweep
     qs = vecs[:, :N, :]
     norms = np.linalg.norm(qs, axis=1, keepdims=True)
     qs = qs / np.where(norms > 0, norms, 1.0)
-    n0 = np.linalg.norm(prev_vec, axis=0)
-    prev_vec = prev_vec / np.where(n0 > 0, n0, 1.0)
+    q0 = q0 / np.where(np.linalg.norm(q0, axis=0) > 0, np.linalg.norm(q0, axis=0), 1.0)
+    up = lams.imag > 0
+    allowed = np.where((up.sum(axis=1) < N)[:, None], lams.imag >= 0, up)
+    # step 0 from the still-air modes; step k from the roots of step k-1
+    mac0 = np.abs(q0.conj().T @ qs[0]) ** 2
+    dist0 = np.abs(lams[0][None, :] - lam0[:, None]) / np.maximum(np.abs(lam0), 1e-300)[:, None]
+    mac = np.abs(np.einsum("kci,kcj->kij", qs[:-1].conj(), qs[1:])) ** 2
+    prev = lams[:-1]
+    dist = (np.abs(lams[1:, None, :] - prev[:, :, None])
+            / np.maximum(np.abs(prev), 1e-300)[:, :, None])
+    cost = np.where(allowed[1:, None, :], 1.0 - mac + dist, np.inf)  # (n-1, m, m)
+    best = np.argmin(cost, axis=2)  # each root's cheapest successor
+    take = np.take_along_axis
+    lost_best = ((take(mac, best[..., None], 2)[..., 0] < 0.3)
+                 & (take(dist, best[..., None], 2)[..., 0] > 0.5)
+                 | ~np.isfinite(take(cost, best[..., None], 2)[..., 0]))
+    best_l, lost_l = best.tolist(), lost_best.tolist()
+
+    def joint(C, M, D, live):
+        """Hungarian assignment of the live branches; (columns, lost) per branch."""
+        cols = np.argmin(C, axis=1)
+        rows, c = linear_sum_assignment(np.where(np.isfinite(C[live]), C[live], 1e6))
+        cols[live[rows]] = c
+        r = np.arange(C.shape[0])
+        lost = (M[r, cols] < 0.3) & (D[r, cols] > 0.5) | ~np.isfinite(C[r, cols])
+        return cols.tolist(), lost.tolist()
+
+    alive = [True] * N
+    live = np.arange(N)
+    C0 = np.where(allowed[0][None, :], 1.0 - mac0 + dist0, np.inf)
+    idx, lost = joint(C0, mac0, dist0, live)
+    history = np.full((n, N), -1)
     for k in range(n):
-        lam = lams[k]
-        keep = lam.imag > 0
-        if np.count_nonzero(keep) < N:  # a branch may have become real
-            keep = lam.imag >= 0
-        cand_lam, cand_vec = lam[keep], qs[k][:, keep]
-        pred = prev_lam if older is None else 2 * prev_lam - older
-        pred = np.where(np.isfinite(pred), pred, prev_lam)
-        pick = _assign(prev_vec, pred, cand_lam, cand_vec, alive, normalised=True)
-        older = prev_lam.copy()
-        found = pick >= 0
-        alive &= found
-        tracks[found, k] = cand_lam[pick[found]]
-        prev_vec[:, found] = cand_vec[:, pick[found]]
-        prev_lam[found] = cand_lam[pick[found]]
+        if k:
+            nxt = [best_l[k - 1][i] for i in idx]
+            lost = [lost_l[k - 1][i] for i in idx]
+            live_nxt = [j for j, a in zip(nxt, alive) if a]
+            if len(set(live_nxt)) < len(live_nxt):  # two branches want one root
+                live = np.flatnonzero(alive)
+                C = cost[k - 1][idx].copy()
+                C[~np.array(alive)] = 1e3
+                nxt, lost = joint(C, mac[k - 1][idx], dist[k - 1][idx], live)
+            idx = nxt
+        alive = [a and not lo for a, lo in zip(alive, lost)]
+        history[k] = [i if a else -1 for i, a in zip(idx, alive)]
+    tracks = np.full((N, n), complex(np.nan, np.nan))
+    ok = history >= 0
+    steps = np.nonzero(ok)[0]
+    tracks.T[ok] = lams[steps, history[ok]]
     sweep = FlutterSweep(
         U=U,
         frequency=np.abs(tracks.imag) / (2 * np.pi),
