@@ -467,6 +467,8 @@ def _track_state_space(st: ModalStructure, U, lams, vecs):
     q0 = q0 / np.where(np.linalg.norm(q0, axis=0) > 0, np.linalg.norm(q0, axis=0), 1.0)
     up = lams.imag > 0
     allowed = np.where((up.sum(axis=1) < N)[:, None], lams.imag >= 0, up)
+    if lams.shape[1] > 60:  # the all-pairs costs would be n m^2 N: one step at a time
+        return _track_stepwise(st, U, lams, qs, q0, lam0, allowed)
     # step 0 from the still-air modes; step k from the roots of step k-1
     mac0 = np.abs(q0.conj().T @ qs[0]) ** 2
     dist0 = np.abs(lams[0][None, :] - lam0[:, None]) / np.maximum(np.abs(lam0), 1e-300)[:, None]
@@ -513,6 +515,31 @@ def _track_state_space(st: ModalStructure, U, lams, vecs):
     ok = history >= 0
     steps = np.nonzero(ok)[0]
     tracks.T[ok] = lams[steps, history[ok]]
+    sweep = FlutterSweep(
+        U=U,
+        frequency=np.abs(tracks.imag) / (2 * np.pi),
+        damping=-tracks.real / np.abs(tracks),
+        branches=st.branches,
+    )
+    return sweep, tracks
+
+
+def _track_stepwise(st, U, lams, qs, q0, lam0, allowed):
+    """:func:`_track_state_space` one wind speed at a time (for many states)."""
+    N = st.n_coordinates
+    n = U.size
+    tracks = np.full((N, n), complex(np.nan, np.nan))
+    prev_vec, prev_lam = q0.copy(), lam0.copy()
+    alive = np.ones(N, bool)
+    for k in range(n):
+        keep = allowed[k]
+        cand_lam, cand_vec = lams[k][keep], qs[k][:, keep]
+        pick = _assign(prev_vec, prev_lam, cand_lam, cand_vec, alive, normalised=True)
+        found = pick >= 0
+        alive &= found
+        tracks[found, k] = cand_lam[pick[found]]
+        prev_vec[:, found] = cand_vec[:, pick[found]]
+        prev_lam[found] = cand_lam[pick[found]]
     sweep = FlutterSweep(
         U=U,
         frequency=np.abs(tracks.imag) / (2 * np.pi),

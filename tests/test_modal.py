@@ -343,3 +343,26 @@ def test_derivatives_that_cover_no_wind_speed_of_every_branch():
     narrow = flat_plate_derivatives(np.linspace(4.0, 5.0, 11))
     with pytest.raises(ValueError, match="no wind speed puts every branch inside"):
         eigen_flutter(bridge, narrow, RHO)
+
+
+def test_whole_sweep_and_stepwise_tracking_agree():
+    """The tracking of the whole sweep at once (small systems) and one step at a time
+    (large ones) follow the same branches."""
+    import indicial.flutter as F
+    from indicial import thin_airfoil
+
+    rng = np.random.default_rng(5)
+    bridge = _random_bridge(rng)
+    asm = assemble(bridge, thin_airfoil(), RHO)
+    U = np.linspace(2.0, 200.0, 60)
+    lams, vecs = np.linalg.eig(asm.A0 + U[:, None, None] * asm.A1
+                               + (U * U)[:, None, None] * asm.A2)
+    _, whole = F._track_state_space(bridge, U, lams, vecs)
+    N = bridge.n_coordinates
+    qs = vecs[:, :N, :] / np.linalg.norm(vecs[:, :N, :], axis=1, keepdims=True)
+    lam0, q0 = bridge.still_air()
+    up = lams.imag > 0
+    allowed = np.where((up.sum(axis=1) < N)[:, None], lams.imag >= 0, up)
+    _, step = F._track_stepwise(bridge, U, lams, qs, q0 / np.linalg.norm(q0, axis=0), lam0,
+                                allowed)
+    assert np.all(np.isclose(whole, step) | (np.isnan(whole) & np.isnan(step)))
