@@ -1026,8 +1026,8 @@ def white_noise_response(structure, model, U: float, rho: float, psd) -> np.ndar
 # --------------------------------------------------------------------------- cases
 
 #: The IABSE TG3.1 benchmark's turbulence for its buffeting steps
-#: (``shared/data/iabse-tg31``: section-models.json for 1.1a and 1.1c,
-#: full-bridge-2a-wind.json for 2a); 1.1a has no u turbulence.
+#: (the benchmark's section-model wind for 1.1a and 1.1c and its step 2a wind, as
+#: encoded in knutankv/wawi's tests); 1.1a has no u turbulence.
 IABSE_TURBULENCE = {
     "iabse-1.1a": dict(Iu=0.0, Iw=0.05, Lu=200.0, Lw=20.0),
     "iabse-1.1c": dict(Iu=0.1, Iw=0.05, Lu=200.0, Lw=20.0),
@@ -1062,8 +1062,8 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
     the flat plate's ``dCl = 2 pi``, ``dCm = pi / 2`` for a flat-plate case. Their moment
     is taken in the sense of the case's torsion: where the mode shapes are read with
     ``alpha = +rx`` (the IABSE 2a benchmark's recipe), ``Cm`` and ``dCm`` change sign,
-    which is the benchmark's "flip, then use Cm and dCm as given" (``shared/design/
-    full-bridge.md``); on the section cases (``theta`` nose-down in the source) the
+    which is the benchmark's "flip, then use Cm and dCm as given" (the full-bridge page
+    of the docs); on the section cases (``theta`` nose-down in the source) the
     benchmark's load matrix with its moment negated is the library's nose-up one.
     Turbulence: a ``[bridge.wind]`` table of the file (keys of :class:`Turbulence`),
     else the benchmark's values for the IABSE cases; ``turbulence`` overrides keys.
