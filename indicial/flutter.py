@@ -445,6 +445,12 @@ def _assign(prev_vec, pred_lam, cand_lam, cand_vec, alive, normalised=False):
     return out
 
 
+def _sweep_of(st: ModalStructure, U, tracks) -> FlutterSweep:
+    """The frequency and damping ratio of tracked roots ``tracks`` (N, n) on ``U``."""
+    return FlutterSweep(U=U, frequency=np.abs(tracks.imag) / (2 * np.pi),
+                        damping=-tracks.real / np.abs(tracks), branches=st.branches)
+
+
 def _track_state_space(st: ModalStructure, U, lams, vecs):
     """Follow the N structural branches through the eigen-decompositions of a sweep.
 
@@ -515,13 +521,7 @@ def _track_state_space(st: ModalStructure, U, lams, vecs):
     ok = history >= 0
     steps = np.nonzero(ok)[0]
     tracks.T[ok] = lams[steps, history[ok]]
-    sweep = FlutterSweep(
-        U=U,
-        frequency=np.abs(tracks.imag) / (2 * np.pi),
-        damping=-tracks.real / np.abs(tracks),
-        branches=st.branches,
-    )
-    return sweep, tracks
+    return _sweep_of(st, U, tracks), tracks
 
 
 def _track_stepwise(st, U, lams, qs, q0, lam0, allowed):
@@ -540,13 +540,7 @@ def _track_stepwise(st, U, lams, qs, q0, lam0, allowed):
         tracks[found, k] = cand_lam[pick[found]]
         prev_vec[:, found] = cand_vec[:, pick[found]]
         prev_lam[found] = cand_lam[pick[found]]
-    sweep = FlutterSweep(
-        U=U,
-        frequency=np.abs(tracks.imag) / (2 * np.pi),
-        damping=-tracks.real / np.abs(tracks),
-        branches=st.branches,
-    )
-    return sweep, tracks
+    return _sweep_of(st, U, tracks), tracks
 
 
 # --------------------------------------------------------------------------- p-k
@@ -834,12 +828,7 @@ def eigen_flutter(
         shapes[:, :, first_valid:valid_to]
     valid_to -= first_valid
     searched = (float(U[0]), float(U[-1])) if valid_to > 0 else (float(U_lo), float(U_lo))
-    sweep = FlutterSweep(
-        U=U[:valid_to],
-        frequency=np.abs(tracks[:, :valid_to].imag) / (2 * np.pi),
-        damping=-tracks[:, :valid_to].real / np.abs(tracks[:, :valid_to]),
-        branches=names,
-    )
+    sweep = _sweep_of(st, U[:valid_to], tracks[:, :valid_to])
 
     def nothing(message):
         return FlutterResult(False, None, None, None, None, None, None, None, None, "p-k",

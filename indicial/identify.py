@@ -519,6 +519,18 @@ def _standard_errors(res, m: int, p: int):
 # ------------------------------------------------------------------ paper's model
 
 
+def _check_b_bounds(b_bounds) -> tuple[float, float]:
+    """``b_bounds`` as an increasing pair of positive decay rates, or a ValueError."""
+    try:
+        b_lo, b_hi = b_bounds
+    except (TypeError, ValueError):
+        raise ValueError(f"b_bounds must be a pair (low, high), got {b_bounds!r}") from None
+    b_lo, b_hi = _checks.positive("b_bounds[0]", b_lo), _checks.positive("b_bounds[1]", b_hi)
+    if b_lo >= b_hi:
+        raise ValueError(f"b_bounds must be increasing, got {b_bounds!r}")
+    return b_lo, b_hi
+
+
 def _groups(groups) -> dict[str, int]:
     def one(name, value) -> int:
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
@@ -1164,13 +1176,7 @@ def fit_indicial(
     k = np.pi / U_red
     k_min, k_max = float(k.min()), float(k.max())
     if b_bounds is not None:
-        try:
-            b_lo, b_hi = b_bounds
-        except (TypeError, ValueError):
-            raise ValueError(f"b_bounds must be a pair (low, high), got {b_bounds!r}") from None
-        b_lo, b_hi = _checks.positive("b_bounds[0]", b_lo), _checks.positive("b_bounds[1]", b_hi)
-        if b_lo >= b_hi:
-            raise ValueError(f"b_bounds must be increasing, got {b_bounds!r}")
+        b_lo, b_hi = _check_b_bounds(b_bounds)
     data = data_fd.as_array()
     w = _weights(weights, n)
     structure = _check_structure(section, rho, U_range)
@@ -1603,13 +1609,7 @@ def fit_general(
     k = np.pi / U_red
     k_min, k_max = float(k.min()), float(k.max())
     if b_bounds is not None:
-        try:
-            b_lo, b_hi = b_bounds
-        except (TypeError, ValueError):
-            raise ValueError(f"b_bounds must be a pair (low, high), got {b_bounds!r}") from None
-        b_lo, b_hi = _checks.positive("b_bounds[0]", b_lo), _checks.positive("b_bounds[1]", b_hi)
-        if b_lo >= b_hi:
-            raise ValueError(f"b_bounds must be increasing, got {b_bounds!r}")
+        b_lo, b_hi = _check_b_bounds(b_bounds)
     data = data_fd.as_array()
     w = _weights(weights, n)
     structure = _check_structure(section, rho, U_range)
