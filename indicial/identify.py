@@ -519,6 +519,28 @@ def _standard_errors(res, m: int, p: int):
 # ------------------------------------------------------------------ paper's model
 
 
+def _for_structure(structure, section, data_fd, rho, w, k_min, flutter_weighting):
+    """What a fit for a structure needs: p-k on the data, the onset's sensitivity, the
+    flutter weights and the lowest decay rate (which reaches the flutter frequency also
+    where it is outside the data). ``(reference, sensitivity, w, k_min, note)``."""
+    if structure is None:
+        return None, None, w, k_min, ""
+    from .flutter import eigen_flutter
+
+    U_min, U_max = structure
+    reference = eigen_flutter(section, data_fd, rho, U_min=U_min, U_max=U_max)
+    sensitivity, note = None, ""
+    if reference.found and reference.kind == "flutter":
+        sensitivity = onset_sensitivity(section, data_fd, rho, reference)
+        k_min = min(k_min, np.pi / sensitivity.U_red)
+        if flutter_weighting:
+            w = w * flutter_weights(section, data_fd, rho, reference)
+    elif flutter_weighting:
+        note = (f"; fitted without flutter weights: p-k on the data finds no flutter "
+                f"onset ({reference.message})")
+    return reference, sensitivity, w, k_min, note
+
+
 def _check_b_bounds(b_bounds) -> tuple[float, float]:
     """``b_bounds`` as an increasing pair of positive decay rates, or a ValueError."""
     try:
@@ -1180,22 +1202,11 @@ def fit_indicial(
     data = data_fd.as_array()
     w = _weights(weights, n)
     structure = _check_structure(section, rho, U_range)
-    reference = sensitivity = accept = None
-    note = ""
+    accept = None
+    reference, sensitivity, w, k_min, note = _for_structure(
+        structure, section, data_fd, rho, w, k_min, flutter_weighting)
     if structure is not None:
-        from .flutter import eigen_flutter
-
         U_min, U_max = structure
-        reference = eigen_flutter(section, data_fd, rho, U_min=U_min, U_max=U_max)
-        if reference.found and reference.kind == "flutter":
-            sensitivity = onset_sensitivity(section, data_fd, rho, reference)
-            # the decay rates reach the flutter frequency also where it is outside
-            k_min = min(k_min, np.pi / sensitivity.U_red)
-            if flutter_weighting:
-                w = w * flutter_weights(section, data_fd, rho, reference)
-        elif flutter_weighting:
-            note = (f"; fitted without flutter weights: p-k on the data finds no flutter "
-                    f"onset ({reference.message})")
 
         def accept(model):
             return _check_onset(section, rho, model, reference, U_max, data_fd)
@@ -1613,18 +1624,9 @@ def fit_general(
     data = data_fd.as_array()
     w = _weights(weights, n)
     structure = _check_structure(section, rho, U_range)
-    reference = sensitivity = None
-    U_max = None
-    if structure is not None:
-        from .flutter import eigen_flutter
-
-        U_min, U_max = structure
-        reference = eigen_flutter(section, data_fd, rho, U_min=U_min, U_max=U_max)
-        if reference.found and reference.kind == "flutter":
-            sensitivity = onset_sensitivity(section, data_fd, rho, reference)
-            k_min = min(k_min, np.pi / sensitivity.U_red)
-            if flutter_weighting:
-                w = w * flutter_weights(section, data_fd, rho, reference)
+    U_max = None if structure is None else structure[1]
+    reference, sensitivity, w, k_min, _ = _for_structure(
+        structure, section, data_fd, rho, w, k_min, flutter_weighting)
     if b_bounds is None:
         b_lo, b_hi = k_min / _B_BELOW, 100.0 * k_max
     factor = w / _scales(data)[:, None]
