@@ -212,7 +212,10 @@ def flutter_onset(
     track : bool, optional
         Follow every branch over the sweep by its eigenvectors (``result.sweep``);
         without it the sweep holds only the wind speeds and the onset costs
-        eigenvalues alone (faster on large systems).
+        eigenvalues alone (faster on large systems). From 40 states the structural
+        branches are followed by continuation in ``U`` (:mod:`indicial._continuation`,
+        checked against the dense eigenvalues at the onset), and the sweep then covers
+        wind speeds up to 1.5 times the onset (NaN beyond).
 
     Returns
     -------
