@@ -173,18 +173,7 @@ def test_unknown_case_name_lists_the_shipped_ones():
 
 # ----------------------------------------------------------------- thin airfoil (issue 13 item 10)
 
-_SECTION = """
-rho = 1.25
-[section]
-m = 3.81
-I = 0.037
-f_heave = 5.87
-f_torsion = 8.30
-zeta_heave = 0.0018
-zeta_torsion = 0.0028
-B = 0.375
-a = {a}
-"""
+_SECTION = SECTION + "a = {a}\n"  # the same section with its elastic axis
 
 
 def test_thin_airfoil_model_is_theodorsens_about_the_sections_axis():
