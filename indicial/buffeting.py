@@ -45,18 +45,18 @@ Response
   resolves every resonance (points clustered by ``tan`` around each pole).
 * :meth:`Buffeting.covariance`: one LTI system (structure, self-excited lag states,
   admittance lag states, turbulence filters driven by white noise); the stationary
-  covariance from ``scipy.linalg.solve_continuous_lyapunov``. The spanwise coherence
-  enters by a frequency-independent load basis (proper orthogonal decomposition of the
-  averaged modal load matrix, Carassale & Solari): ``S_ff(f) ~ sum_r d_r(f) v_r v_r^T``,
-  each ``d_r`` a scalar spectrum with its own rational filter. This is exact for a
-  section (one strip, rank one) and otherwise drops the off-diagonal terms in that
-  basis: ``coherence_error`` reports the largest relative Frobenius error of ``S_ff``
-  on the frequency grid. The filters' own error is reported as ``filter_error``.
-  On a long span the fixed basis is the weak part, the filters and the Lyapunov
-  solution are not: on IABSE 2a the RMS from the basis' load spectra is within 4 % of
-  the exact spectral RMS (``benchmarks/bench_buffeting.py`` measures the covariance
-  method itself); splitting the frequency axis into bands with a basis each (between
-  mode clusters) brings it within 1.6 %, which is not implemented yet.
+  covariance from one Lyapunov equation. The spanwise coherence enters by a rational
+  model of the modal load matrix per unit gust spectrum,
+  ``K(n) = E R(n) E^T ~ K_inf + sum_j K_j / (1 + (n / n_j)^2)`` in the reduced frequency
+  ``n = f L / V``: fixed real poles a constant ratio apart, symmetric matrices ``K_j``
+  from one linear least-squares fit (:meth:`Buffeting.coherence_model`). Each term is
+  the gust filter followed by a first-order low-pass, times a constant matrix; the
+  covariance is linear in the load spectrum, so the terms add up in the Lyapunov
+  equation's source. ``coherence_error`` reports the model's largest relative
+  Frobenius error over the band (0 for a section, where ``K`` is constant; about
+  5e-4 on IABSE 2a with poles a factor 2 apart), ``filter_error`` the filters' own.
+  On IABSE 2a the covariance RMS is within 0.3 % of the converged spectral RMS at 15,
+  45 and 60 m/s (``benchmarks/bench_buffeting.py``, ``tests/test_buffeting.py``).
 * :meth:`Buffeting.time`: gusts at the Gauss points simulated by the spectral
   representation (:func:`indicial.turbulence.simulate_wind`), the admittance applied to
   their Fourier amplitudes (exact on the periodic record), projected on the modes and
@@ -72,12 +72,12 @@ A.G. Davenport, "Buffeting of a suspension bridge by storm winds", J. Struct. Di
 buffeting theory", J. Sound Vib. 60 (1978) 201-211, doi:10.1016/S0022-460X(78)80029-7.
 W.R. Sears, "Some aspects of non-stationary airfoil theory and its practical
 application", J. Aeronaut. Sci. 8 (1941) 104-108.
-L. Carassale, G. Solari, "Monte Carlo simulation of wind velocity fields on complex
-structures", J. Wind Eng. Ind. Aerodyn. 94 (2006) 323-339,
-doi:10.1016/j.jweia.2006.01.004.
 L. Caracoglia, N.P. Jones, "Time domain vs. frequency domain characterization of
 aeroelastic forces for bridge deck sections", J. Wind Eng. Ind. Aerodyn. 91 (2003)
 371-402, doi:10.1016/S0167-6105(02)00399-6.
+B. Gustavsen, A. Semlyen, "Rational approximation of frequency domain responses by vector
+fitting", IEEE Trans. Power Delivery 14 (1999) 1052-1061 (its residue step, with the
+poles fixed, is the coherence model's fit).
 """
 
 from __future__ import annotations
@@ -103,6 +103,9 @@ from .turbulence import (
 )
 
 ADMITTANCES = ("none", "davenport", "sears")
+#: Shaping-filter fits shared by every model with the same target (:meth:`Buffeting._fit`),
+#: oldest dropped first beyond 64.
+_FITS: dict = {}
 METHODS = ("spectral", "covariance", "time")
 RESPONSES = ("lateral", "vertical", "torsion")
 
@@ -346,6 +349,9 @@ class Buffeting:
         the nodes).
     subdivide : int
         Equal parts of each element, each with ``gauss`` points (:func:`span_points`).
+    nodes : sequence of float, optional
+        Default response positions along a bridge [m] (:func:`node_shapes`); without
+        them, midspan and quarter of the deck.
 
     Examples
     --------
@@ -370,6 +376,7 @@ class Buffeting:
     admittance: object = "none"
     gauss: int = 2
     subdivide: int = 4
+    nodes: tuple | None = None
     _cache: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self):
@@ -397,6 +404,11 @@ class Buffeting:
         object.__setattr__(self, "gauss", _checks.integer("gauss", self.gauss, minimum=0))
         object.__setattr__(self, "subdivide",
                            _checks.integer("subdivide", self.subdivide, minimum=1))
+        if self.nodes is not None:
+            if st.n_nodes == 1:
+                raise ValueError("nodes: a section has one strip; give nodes only for a bridge")
+            object.__setattr__(self, "nodes", tuple(self.nodes))
+            node_shapes(st, self.nodes)  # positions on the deck, or a clear error
         xs, ws, shapes = span_points(st, self.gauss, self.subdivide)
         # load direction of each point and gust per unit (rho V B / 2): (2, N, n_points)
         P = ws[:, None, None] * np.einsum("j,kcj,c->kjc", st.force_signs, shapes,
@@ -518,7 +530,7 @@ class Buffeting:
     def _responses(self, nodes):
         st = self.structure
         named = []
-        for label, shp in node_shapes(st, nodes):
+        for label, shp in node_shapes(st, self.nodes if nodes is None else nodes):
             for c, comp in enumerate(RESPONSES):
                 if c == 0 and not st.uses_lateral:
                     continue
@@ -569,105 +581,119 @@ class Buffeting:
 
     def _n_band(self, comp: str, U: float, band) -> tuple[float, float]:
         """The band in reduced frequency ``n = f L / V``, widened to half decades so that
-        nearby wind speeds share the filters and the load basis (both depend on ``n``
-        only)."""
+        nearby wind speeds share the filters and the coherence model (both depend on
+        ``n`` only)."""
         lo, hi = self.check_band(U, band)
         L = self.turbulence.length(comp)
         return (float(10 ** (np.floor(2 * np.log10(lo * L / U)) / 2)),
                 float(10 ** (np.ceil(2 * np.log10(hi * L / U)) / 2)))
 
-    def _basis(self, comp: str, n_band, rank_tol: float = 1e-4):
-        """Frequency-independent load basis of one gust component, cached.
+    def coherence_model(self, comp: str, n_band, coherence_tol: float = 0.005):
+        """The rational coherence model of one gust component (cached).
 
-        ``S_ff(f) ~ V diag(P^T S_ff(f) P) V^T``: ``W`` the eigenvectors of the load
-        matrix averaged over the band (in ``n``, weighted by the gust spectrum and the
-        admittance), a proper orthogonal decomposition of the modal loads, keeping
-        eigenvalues above ``rank_tol`` times the largest; ``P = V = W`` (orthonormal).
-        Exact (one channel, ``P = e / |e|^2``, ``V = e``) for one strip.
-        Independent of the wind speed: a function of ``n`` only.
+        The modal load matrix per unit gust spectrum, ``K(n) = E R(n) E^T`` with the
+        coherence ``R_kl(n) = exp(-C n |x_k - x_l| / L)`` at the load points, written as
+
+        .. math:: K(n) \\approx K_\\infty + \\sum_j \\frac{K_j}{1 + (n / n_j)^2},
+
+        fixed real poles ``n_j`` spaced by a constant ratio over ``n_band`` and the
+        symmetric matrices ``K_j`` from one linear least-squares fit (relative Frobenius
+        error, equal weight per log-frequency). The ratio is the widest of 3, 2, 1.5,
+        1.25 whose largest relative error on a grid twice as fine as the fit's is within
+        ``coherence_tol``. Each term is a scalar spectrum (the gust's times a first-order
+        low-pass) times a constant matrix, so it is one more filter state in the
+        covariance model. For one strip ``K`` is constant: ``K_inf = e e^T``, no poles.
+
+        Returns
+        -------
+        CoherenceModel or None
+            ``None`` when the component has no turbulence or no load.
+
+        Raises
+        ------
+        ValueError
+            If no ratio reaches ``coherence_tol`` (the error reached is given).
         """
-        key = ("basis", comp, n_band, rank_tol)
+        coherence_tol = _checks.positive("coherence_tol", coherence_tol)
+        key = ("coherence", comp, n_band, coherence_tol)
         if key in self._cache:
             return self._cache[key]
-        c = COMPONENTS.index(comp)
-        E = self._E[c]
+        E = self._E[COMPONENTS.index(comp)]
         if not E.any() or self.turbulence.intensity(comp) == 0.0:
             out = None
         elif self.is_coherent:
-            e = E[:, 0]
-            out = (e[:, None] / (e @ e), e[:, None])
+            out = CoherenceModel(np.zeros(0), np.outer(E[:, 0], E[:, 0])[None], 0.0, 0.0)
         else:
-            # unscaled: on IABSE 2a a basis in response-scaled coordinates (D = 1/K)
-            # put lateral and torsion 5-12 % off, this one within 4 % (all outputs)
-            d = np.ones(E.shape[0])
-            L = self.turbulence.length(comp)
-            n = np.r_[0.0, np.geomspace(n_band[0], n_band[1], 300)]
-            f = n / L  # at V = 1: chi and the coherence depend on n only
-            S = reduced_spectrum(n, comp, self.turbulence.kind) * np.abs(self.chi(f, 1.0)) ** 2
-            mats = coherent_products(d[:, None] * E, self._points,
-                                     self.turbulence.decay(comp) * n / L)
-            M = np.trapezoid(S[:, None, None] * mats, n, axis=0)
-            lam, W = np.linalg.eigh(M)
-            W = W[:, lam > rank_tol * lam.max()]
-            out = (d[:, None] * W, W / d[:, None])
+            out = _fit_coherence(E, self._points, self.turbulence.decay(comp)
+                                 / self.turbulence.length(comp), n_band, coherence_tol)
         self._cache[key] = out
         return out
 
-    def _fit(self, comp, weight_n, band_n, tol, max_order):
-        """Filter fit of ``s(n) |chi|^2 d(n)`` (cached)."""
+    def _fit(self, comp, band_n, tol, max_order):
+        """Filter of the gust spectrum times ``|chi|^2`` in reduced frequency (cached
+        for the process); an indicial admittance is not in it (it is cascaded as lag
+        states)."""
         kind = self.admittance_kind
         B, L = self.structure.B, self.turbulence.length(comp)
+        # the target depends on these only: models that share them share the fit
+        key = (comp, self.turbulence.kind, kind if kind != "indicial" else "none",
+               float(B / L), band_n, float(tol), int(max_order))
+        if key in _FITS:
+            return _FITS[key]
 
         def target(n):
-            val = reduced_spectrum(n, comp, self.turbulence.kind) * weight_n(n)
+            val = reduced_spectrum(n, comp, self.turbulence.kind)
             if kind == "davenport":
                 val = val * davenport_admittance(n * B / L) ** 2
             elif kind == "sears":
                 val = val * np.abs(sears(2 * np.pi * n * (B / 2) / L)) ** 2
             return val
 
-        return fit_filter(target, band_n, tol=tol, max_order=max_order)
+        fit = fit_filter(target, band_n, tol=tol, max_order=max_order)
+        if len(_FITS) >= 64:
+            _FITS.pop(next(iter(_FITS)))
+        _FITS[key] = fit
+        return fit
 
-    def _channels(self, U: float, band, tol: float, max_order: int, rank_tol: float = 1e-4):
-        """The covariance model's noise channels: ``(component, v, fit)``, each a filter
-        (fitted in reduced frequency, cached) whose output drives the loads along ``v``."""
+    def _channels(self, U: float, band, tol: float, max_order: int, coherence_tol: float):
+        """The covariance model's terms: ``(component, fit, n_j or None, K_j, model)``,
+        each a scalar spectrum (the gust filter, then a low-pass at ``n_j``) times a
+        constant load matrix."""
         out = []
         for comp in COMPONENTS:
             n_band = self._n_band(comp, U, band)
-            basis = self._basis(comp, n_band, rank_tol)
-            if basis is None:
+            model = self.coherence_model(comp, n_band, coherence_tol)
+            if model is None:
                 continue
-            P, V = basis
-            L = self.turbulence.length(comp)
-            decay = self.turbulence.decay(comp)
-            for r in range(V.shape[1]):
-                Ep = P[:, r] @ self._E[COMPONENTS.index(comp)]  # (n_points,)
-
-                def weight(n, Ep=Ep, decay=decay, L=L):
-                    n = np.atleast_1d(n)
-                    if self.is_coherent:
-                        return np.full(n.shape, float(Ep @ Ep))
-                    return coherent_products(Ep[None], self._points, decay * n / L)[:, 0, 0]
-                key = ("fit", comp, r, n_band, tol, max_order, rank_tol)
-                fit = self._cache.get(key)
-                if fit is None:
-                    fit = self._cache[key] = self._fit(comp, weight, n_band, tol, max_order)
-                out.append((comp, V[:, r], fit))
+            fit = self._fit(comp, n_band, tol, max_order)
+            for j, K in enumerate(model.matrices):
+                out.append((comp, fit, model.poles[j] if j < model.poles.size else None, K,
+                            model))
         return out
 
-    def _filter(self, comp, fit, U):
-        """``(A, B, C)`` in time of one channel: gust filter (times rho U B / 2), then the
-        indicial admittance's lag states when there is one."""
+    def _filter(self, comp, fit, U, pole=None):
+        """``(A, B, C)`` in time of one term: gust filter (times rho U B / 2), then the
+        indicial admittance's lag states when there is one, then the coherence model's
+        low-pass ``1 / (1 + i n / n_j)`` when ``pole = n_j`` is given."""
         L = self.turbulence.length(comp)
         Af, Bf, Cf = scaled_matrices(fit, U, self.turbulence.sigma(comp, U), L)
         Cf = Cf * (0.5 * self.rho * U * self.structure.B)
         if self.admittance_kind == "indicial":
             Af, Bf, Cf = _cascade_indicial(Af, Bf, Cf, self.admittance, U, self.structure.b)
+        if pole is not None:
+            w = 2 * np.pi * pole * U / L
+            m = Af.shape[0]
+            A = np.zeros((m + 1, m + 1))
+            A[:m, :m] = Af
+            A[m, :m] = w * Cf[0]
+            A[m, m] = -w
+            C = np.zeros((1, m + 1))
+            C[0, m] = 1.0
+            Af, Bf, Cf = A, np.vstack([Bf, [[0.0]]]), C
         return Af, Bf, Cf
 
     def covariance(self, U: float, nodes=None, *, band=None, tol: float = 0.02,
-                   max_order: int = 10, rank_tol: float = 1e-4,
-                   check: bool = True) -> BuffetingResult:
+                   max_order: int = 10, coherence_tol: float = 0.005) -> BuffetingResult:
         """RMS from the stationary covariance of one LTI system (Lyapunov equation).
 
         Parameters
@@ -678,21 +704,21 @@ class Buffeting:
             As in :meth:`spectral`.
         band : (float, float), optional
             The band [Hz] over which each filter matches its spectrum within ``tol``
-            (default as in :meth:`spectral`); it must cover the modes.
+            and the coherence model its target within ``coherence_tol`` (default as in
+            :meth:`spectral`); it must cover the modes.
         tol, max_order
             Filter accuracy and largest order (:func:`indicial.turbulence.fit_filter`).
-        rank_tol : float
-            Load-basis channels kept: eigenvalues above ``rank_tol`` times the largest.
-        check : bool
-            Compute ``coherence_error`` (a frequency loop of the exact load spectra;
-            ``None`` in ``info`` when false). Cached per speed and band.
+        coherence_tol : float
+            Largest relative error of the modal load matrix in the rational coherence
+            model (:meth:`coherence_model`).
 
         Returns
         -------
         BuffetingResult
             ``info``: ``filter_error`` (largest relative PSD error of the filters over
-            the band), ``coherence_error`` (of the load basis, 0 for a section),
-            ``n_states``, ``filter_orders``.
+            the band), ``coherence_error`` (of the coherence model, 0 for a section),
+            ``coherence_ratio`` (its pole spacing), ``n_states`` (of the equivalent LTI
+            system), ``n_channels``, ``filter_orders``, ``seconds_filters``.
         """
         U = _checks.positive("U", U)
         A_ae = self._state_matrix(U)
@@ -700,32 +726,29 @@ class Buffeting:
         N = asm.n_coordinates
         lo, hi = self.check_band(U, band)
         t0 = time.perf_counter()
-        channels = self._channels(U, band, tol, max_order, rank_tol)
+        channels = self._channels(U, band, tol, max_order, coherence_tol)
         t_fit = time.perf_counter() - t0
-        blocks = []
-        for comp, v, fit in channels:
-            Af, Bf, Cf = self._filter(comp, fit, U)
-            blocks.append((Af, Bf, np.outer(v, Cf[0])))
-        # Block-triangular system (the filters drive the structure, not back), each
-        # channel with its own noise: per channel the filter covariance (Lyapunov) and
-        # the structure-filter cross covariance (Sylvester), then one Lyapunov equation
-        # for the structure with the sum of the channels' sources. The same solution as
-        # the whole system's Lyapunov equation, better conditioned and cheaper.
-        n_ae = A_ae.shape[0]
+        # The load spectrum is a sum of terms s_j(f) K_j, s_j the spectrum of a filter
+        # driven by white noise. The covariance is linear in the load spectrum: with
+        # y_j the filter output, E[x w^T] = int_0^inf e^(A t) G_j R_j(t) dt = Psi_j G_j,
+        # G_j = B K_j B^T, Psi_j = V diag(zeta_j) V^-1 and zeta_j(lam) = int R_j(t)
+        # e^(lam t) dt = -C (A_f + lam I)^-1 P_f C^T (P_f the filter's covariance). One
+        # Lyapunov equation A P + P A^T + sum_j (Psi_j G_j + G_j Psi_j^T) = 0 then
+        # gives the covariance of the whole system (structure, lag states, filters).
         lam, Vs = np.linalg.eig(A_ae)
         Vi = np.linalg.inv(Vs)
-        Q = np.zeros((n_ae, n_ae))
-        for Af, Bf, Cv in blocks:
+        Q = np.zeros_like(A_ae)
+        n_filter = 0
+        for comp, fit, pole, K, _ in channels:
+            Af, Bf, Cf = self._filter(comp, fit, U, pole)
+            n_filter += Af.shape[0]
             Pff = white_noise_covariance(Af, Bf, 1.0)
-            G = asm.B @ Cv  # (n_ae, m)
-            # A X + X Af^T + G Pff = 0 in the structure's modal coordinates, row by row:
-            # (Af + lam_i I) xt_i = -(V^-1 G Pff)_i
-            R = -(Vi @ G) @ Pff
             m = Af.shape[0]
-            Xt = np.linalg.solve(Af[None] + lam[:, None, None] * np.eye(m)[None],
-                                 R[:, :, None])[:, :, 0]
-            X = (Vs @ Xt).real
-            Q += G @ X.T + X @ G.T
+            Z = np.linalg.solve(Af[None] + lam[:, None, None] * np.eye(m)[None],
+                                np.broadcast_to((Pff @ Cf[0])[None, :, None], (lam.size, m, 1)))
+            zeta = -(Z[:, :, 0] @ Cf[0])
+            PG = ((Vs * zeta[None, :]) @ (Vi @ (asm.B @ K @ asm.B.T))).real
+            Q += PG + PG.T
         # A P + P A^T + Q = 0: P = V Pt V^T with Pt_ij = -Qt_ij / (lam_i + lam_j)
         Qt = Vi @ Q @ Vi.T
         P = (Vs @ (-Qt / (lam[:, None] + lam[None, :])) @ Vs.T).real
@@ -734,66 +757,46 @@ class Buffeting:
 
             P = solve_continuous_lyapunov(A_ae, -Q)  # an ill-conditioned eigenbasis
         Pqq = 0.5 * (P[:N, :N] + P[:N, :N].T)
-        n = n_ae + sum(b[0].shape[0] for b in blocks)
         rms = {name: float(math.sqrt(max(row @ Pqq @ row, 0.0)))
                for name, row in self._responses(nodes)}
-        fits = [ch[2] for ch in channels]
-        info = {"filter_error": float(max(f.max_error for f in fits)) if fits else 0.0,
-                "filter_orders": [f.order for f in fits], "n_states": int(n),
-                "n_channels": len(fits), "band": (lo, hi), "seconds_filters": t_fit,
-                "coherence_error": 0.0 if self.is_coherent else
-                (self._coherence_error_cached(U, band, rank_tol) if check else None)}
+        fits = {id(ch[1]): ch[1] for ch in channels}.values()
+        models = {id(ch[4]): ch[4] for ch in channels}.values()
+        info = {"filter_error": float(max((f.max_error for f in fits), default=0.0)),
+                "filter_orders": [f.order for f in fits],
+                "n_states": int(A_ae.shape[0] + n_filter), "n_channels": len(channels),
+                "band": (lo, hi), "seconds_filters": t_fit,
+                "coherence_error": float(max((m.error for m in models), default=0.0)),
+                "coherence_ratio": [m.ratio for m in models]}
         return BuffetingResult("covariance", U, rms, info=info)
 
     def covariance_load_psd(self, f, U: float, *, band=None, tol: float = 0.02,
-                            max_order: int = 10) -> np.ndarray:
-        """The load spectra that :meth:`covariance` represents (filters and load basis).
+                            max_order: int = 10, coherence_tol: float = 0.005) -> np.ndarray:
+        """The load spectra that :meth:`covariance` represents (filters and coherence model).
 
-        ``sum_r |H_r(i 2 pi f)|^2 v_r v_r^T``, shape (n_f, N, N): the spectral method fed
+        ``sum_j |H_j(i 2 pi f)|^2 K_j``, shape (n_f, N, N): the spectral method fed
         with these gives the covariance method's RMS up to its frequency integral, which
-        separates the Lyapunov solution from the filters' and the basis' errors.
+        separates the Lyapunov solution from the filters' and the coherence model's
+        errors.
         """
         U = _checks.positive("U", U)
         f = _checks.non_negative_array("f", f)
         out = np.zeros((f.size, self.structure.n_coordinates, self.structure.n_coordinates))
         s = 2j * np.pi * f
-        for comp, v, fit in self._channels(U, band, tol, max_order):
-            Af, Bf, Cf = self._filter(comp, fit, U)
-            eye = np.eye(Af.shape[0])
-            H = np.array([(Cf @ np.linalg.solve(sk * eye - Af, Bf))[0, 0] for sk in s])
-            out += (np.abs(H) ** 2)[:, None, None] * np.outer(v, v)[None]
+        for comp, fit, pole, K, _ in self._channels(U, band, tol, max_order, coherence_tol):
+            Af, Bf, Cf = self._filter(comp, fit, U, pole)
+            m = Af.shape[0]
+            X = np.linalg.solve(s[:, None, None] * np.eye(m)[None] - Af[None],
+                                np.broadcast_to(Bf[None], (s.size, m, 1)))
+            H = X[:, :, 0] @ Cf[0]
+            out += (np.abs(H) ** 2)[:, None, None] * K[None]
         return out
 
-    def _coherence_error_cached(self, U, band, rank_tol):
-        key = ("coherence_error", U, None if band is None else tuple(band), rank_tol)
-        if key not in self._cache:
-            self._cache[key] = float(self.coherence_error(U, band, rank_tol))
-        return self._cache[key]
-
-    def coherence_error(self, U: float, band=None, rank_tol: float = 1e-4) -> float:
-        """Largest relative Frobenius error of ``S_ff`` in the covariance method's basis
-        (:meth:`_basis`) over a frequency grid."""
-        if self.is_coherent:
-            return 0.0
-        f = self.frequency_grid(U, band, n_base=60, n_peak=7)
-        exact = self.load_psd(f, U)
-        approx = np.zeros_like(exact)
-        scale = (0.5 * self.rho * U * self.structure.B) ** 2
-        chi2 = np.abs(self.chi(f, U)) ** 2
-        for c, comp in enumerate(COMPONENTS):
-            basis = self._basis(comp, self._n_band(comp, U, band), rank_tol)
-            if basis is None:
-                continue
-            P, V = basis
-            S = self.turbulence.psd(comp, f, U) * chi2 * scale
-            K = coherent_products(P.T @ self._E[c], self._points,
-                                  self.turbulence.decay(comp) * f / U)
-            dr = np.einsum("frr->fr", K)
-            approx += S[:, None, None] * np.einsum("ir,fr,jr->fij", V, dr, V)
-        num = np.linalg.norm(exact - approx, axis=(1, 2))
-        den = np.linalg.norm(exact, axis=(1, 2))
-        ok = den > 1e-12 * den.max()
-        return float(np.max(num[ok] / den[ok]))
+    def coherence_error(self, U: float, band=None, coherence_tol: float = 0.005) -> float:
+        """Largest relative Frobenius error of the modal load matrix in the coherence
+        model (:meth:`coherence_model`) over the band at ``U``, all components."""
+        errs = [self.coherence_model(c, self._n_band(c, U, band), coherence_tol)
+                for c in COMPONENTS]
+        return float(max((m.error for m in errs if m is not None), default=0.0))
 
     # time ---------------------------------------------------------------------
 
@@ -888,6 +891,70 @@ class Buffeting:
         """One of :meth:`spectral`, :meth:`covariance`, :meth:`time` by name."""
         _checks.choice("method", method, METHODS)
         return getattr(self, method)(U, nodes, **kwargs)
+
+
+# --------------------------------------------------------------------------- coherence
+
+
+@dataclass(frozen=True, eq=False)
+class CoherenceModel:
+    """``K(n) ~ sum_j K_j / (1 + (n / n_j)^2) + K_inf`` (:meth:`Buffeting.coherence_model`).
+
+    Attributes
+    ----------
+    poles : ndarray
+        ``n_j`` (reduced frequencies ``f L / V``), ascending; empty for one strip.
+    matrices : ndarray
+        ``K_j`` then ``K_inf``, shape ``(poles.size + 1, N, N)``, symmetric.
+    error : float
+        Largest relative Frobenius error over the band (checked on a grid twice as fine
+        as the fit's).
+    ratio : float
+        ``n_{j+1} / n_j`` (0 for one strip).
+    """
+
+    poles: np.ndarray
+    matrices: np.ndarray
+    error: float
+    ratio: float
+
+    def __call__(self, n) -> np.ndarray:
+        """The model's ``K(n)``, shape ``(n.size, N, N)``."""
+        n = np.atleast_1d(np.asarray(n, dtype=float))
+        return np.einsum("fj,jab->fab", _lorentz(n, self.poles), self.matrices)
+
+
+def _lorentz(n, poles):
+    """Columns ``1 / (1 + (n / n_j)^2)`` and a last column of ones."""
+    return np.concatenate([1.0 / (1.0 + (n[:, None] / poles[None, :]) ** 2),
+                           np.ones((n.size, 1))], axis=1)
+
+
+def _fit_coherence(E, x, a, n_band, tol, ratios=(3.0, 2.0, 1.5, 1.25)) -> CoherenceModel:
+    """Fit :class:`CoherenceModel` to ``E R(n) E^T``, ``R = exp(-a n |dx|)`` (``a = C / L``)."""
+    n_lo, n_hi = n_band
+    fine = np.geomspace(n_lo, n_hi, 801)
+    K = coherent_products(E, x, a * fine)
+    size = np.linalg.norm(K, axis=(1, 2))
+    fit, check = slice(0, None, 2), slice(1, None, 2)
+    best = None
+    for ratio in ratios:
+        count = int(np.ceil(np.log(n_hi / n_lo) / np.log(ratio))) + 1
+        poles = n_lo * ratio ** np.arange(count)
+        D = _lorentz(fine, poles) / size[:, None]
+        Y = K.reshape(fine.size, -1) / size[:, None]
+        coef = np.linalg.lstsq(D[fit], Y[fit], rcond=None)[0]
+        err = float(np.max(np.linalg.norm(D[check] @ coef - Y[check], axis=1)))
+        mats = coef.reshape(-1, *K.shape[1:])
+        model = CoherenceModel(poles, 0.5 * (mats + mats.transpose(0, 2, 1)), err, ratio)
+        if best is None or err < best.error:
+            best = model
+        if err <= tol:
+            return model
+    raise ValueError(
+        f"coherence_tol = {tol!r}: the rational coherence model reaches a largest relative "
+        f"error of {best.error:.3g} (poles {best.ratio:g} apart) on n in "
+        f"[{n_lo:.3g}, {n_hi:.3g}]; loosen coherence_tol or narrow the band")
 
 
 def _cascade_indicial(Af, Bf, Cf, fn: IndicialFunction, U: float, b: float):
@@ -1025,14 +1092,6 @@ def white_noise_response(structure, model, U: float, rho: float, psd) -> np.ndar
 
 # --------------------------------------------------------------------------- cases
 
-#: The IABSE TG3.1 benchmark's turbulence for its buffeting steps
-#: (the benchmark's section-model wind for 1.1a and 1.1c and its step 2a wind, as
-#: encoded in knutankv/wawi's tests); 1.1a has no u turbulence.
-IABSE_TURBULENCE = {
-    "iabse-1.1a": dict(Iu=0.0, Iw=0.05, Lu=200.0, Lw=20.0),
-    "iabse-1.1c": dict(Iu=0.1, Iw=0.05, Lu=200.0, Lw=20.0),
-    "iabse-2a": dict(Iu=0.1, Iw=0.05, Lu=200.0, Lw=20.0, Cu=10.0, Cw=6.5),
-}
 #: The flat plate's static slopes (section-models.json, step 1.1a).
 _FLAT_PLATE_STATIC = dict(Cd=0.0, dCd=0.0, Cl=0.0, dCl=2 * np.pi, Cm=0.0, dCm=np.pi / 2)
 
@@ -1065,9 +1124,11 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
     which is the benchmark's "flip, then use Cm and dCm as given" (the full-bridge page
     of the docs); on the section cases (``theta`` nose-down in the source) the
     benchmark's load matrix with its moment negated is the library's nose-up one.
-    Turbulence: a ``[bridge.wind]`` table of the file (keys of :class:`Turbulence`),
-    else the benchmark's values for the IABSE cases; ``turbulence`` overrides keys.
+    Turbulence: the file's ``[bridge.wind]`` table (keys of :class:`Turbulence`; the
+    IABSE cases carry the benchmark's), ``turbulence`` overrides keys.
     Admittance: ``[bridge.wind] admittance``, else Davenport's (the benchmark's).
+    Default response positions along a bridge: ``[bridge.wind] nodes`` [m], else
+    midspan and quarter of the deck (:func:`node_shapes`).
     Self-excited forces: the case's load model, else a rational (Roger) fit with two
     lags of its flutter derivatives (:func:`indicial.rational.fit_rational`).
 
@@ -1107,19 +1168,16 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
         notes.append("Torsion alpha = +rx (the benchmark's recipe): its Cm and dCm enter with "
                      "reversed sign, i.e. the benchmark's flip with Cm, dCm as given.")
     coefficients = StaticCoefficients.from_mapping(static)
-    wind = dict(table.get("wind", {}))
+    wind = dict(table.get("wind", {}))  # its keys are checked by read_bridge_case
     adm = wind.pop("admittance", None)
-    base = {k: wind[k] for k in ("Iu", "Iw", "Lu", "Lw", "kind", "Cu", "Cw") if k in wind}
-    if not base:
-        if case.name not in IABSE_TURBULENCE:
-            if not turbulence:
-                raise ValueError(
-                    f"turbulence: the case {case.name!r} has no [bridge.wind] table; give "
-                    f"Iu, Iw, Lu, Lw")
-        else:
-            base = dict(IABSE_TURBULENCE[case.name])
-            notes.append(f"Turbulence of the IABSE TG3.1 benchmark: {base} (von Karman, "
-                         f"Davenport coherence).")
+    nodes = wind.pop("nodes", None)
+    base = wind
+    if base:
+        notes.append(f"Turbulence from the case file's [bridge.wind] table: {base}.")
+    elif not turbulence:
+        raise ValueError(
+            f"turbulence: the case {case.name!r} has no [bridge.wind] table; give "
+            f"Iu, Iw, Lu, Lw")
     base.update(turbulence or {})
     turb = Turbulence(**base)
     if admittance is None:
@@ -1133,5 +1191,5 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
         notes.append(f"Self-excited forces: Roger rational fit with two lags of the case's "
                      f"flutter derivatives ({fit!r}).")
     buf = Buffeting(case.structure, model, case.rho, coefficients, turb, admittance=admittance,
-                    gauss=gauss, subdivide=subdivide)
+                    gauss=gauss, subdivide=subdivide, nodes=nodes)
     return BuffetingCase(case.name, buf, tuple(notes))

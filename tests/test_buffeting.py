@@ -231,13 +231,59 @@ def test_bridge_covariance_and_spectral_agree_within_the_reported_errors():
     assert set(spec.rms) == {"vertical@300", "torsion@300", "vertical@160", "torsion@160",
                              "q:q1", "q:q2"}
     err = cov.info["coherence_error"]
-    assert 0 <= err < 0.1
-    for name in ("vertical@300", "torsion@300"):
+    assert 0 < err <= 0.005
+    for name in ("vertical@300", "torsion@300", "vertical@160", "torsion@160"):
         # the RMS error is at most about half the load-spectrum error, plus the filter's
-        assert cov.rms[name] == pytest.approx(spec.rms[name], rel=0.5 * err + 0.01), name
+        assert cov.rms[name] == pytest.approx(spec.rms[name], rel=0.01), name
     # a node of a half-sine mode: sin(pi 160 / 600) of midspan
     assert spec.rms["vertical@160"] == pytest.approx(
         spec.rms["vertical@300"] * math.sin(np.pi * 160 / 600), rel=1e-9)
+
+
+def test_coherence_model_matches_the_exponential_coherence_and_says_when_it_cannot():
+    from indicial.turbulence import coherent_products
+
+    st = _two_mode_bridge()
+    buf = Buffeting(st, None, 1.22, FLAT, Turbulence(0.1, 0.05, 200.0, 20.0))
+    n_band = (1e-3, 3.0)
+    model = buf.coherence_model("w", n_band, coherence_tol=1e-3)
+    assert model.error <= 1e-3 and model.poles.size >= 5
+    # an independent reference: the closed-form double integral of a uniform load with
+    # exponential coherence, 2 (a l - 1 + exp(-a l)) / a^2, on a one-mode uniform deck
+    x = np.linspace(0.0, 600.0, 61)
+    uni = ModalStructure.from_modes(x, np.ones((1, 3, x.size)) * [[[0.0], [1.0], [0.0]]],
+                                    [0.2], 0.005, [1e7], B=31.0)
+    one = Buffeting(uni, None, 1.22, FLAT, Turbulence(0.1, 0.05, 200.0, 20.0), subdivide=16)
+    m1 = one.coherence_model("w", n_band, coherence_tol=1e-3)
+    n = np.geomspace(1e-3, 0.3, 37)  # coherence lengths down to 10 m, parts 0.6 m
+    al = one.turbulence.decay("w") * n / one.turbulence.length("w") * 600.0  # a l
+    coherent = one._E[1].sum() ** 2  # the fully coherent load: (int e dx)^2
+    exact = coherent * 2 * (al - 1 + np.exp(-al)) / al**2
+    # within the model's stated error plus the span integral's (Gauss points, small)
+    np.testing.assert_allclose(m1(n)[:, 0, 0], exact, rtol=2e-3)
+    # the fitted model against the exact load matrix at points the fit did not use
+    off = np.geomspace(1.3e-3, 2.7, 11)
+    K = coherent_products(buf._E[1], buf._points, buf.turbulence.decay("w") * off / 20.0)
+    rel = np.linalg.norm(model(off) - K, axis=(1, 2)) / np.linalg.norm(K, axis=(1, 2))
+    assert rel.max() <= 1e-3
+    with pytest.raises(ValueError, match="coherence_tol.*largest relative error"):
+        buf.coherence_model("w", (1e-4, 30.0), coherence_tol=1e-9)
+    with pytest.raises(ValueError, match="coherence_tol"):
+        buf.covariance(30.0, coherence_tol=-1.0)
+
+
+def test_iabse_2a_covariance_equals_spectral_within_1_percent():
+    from indicial.buffeting import read_buffeting_case
+
+    buf = read_buffeting_case("iabse-2a").buffeting
+    U, nodes = 45.0, [0.0, -406.0]
+    spec = buf.spectral(U, nodes)
+    cov = buf.covariance(U, nodes)
+    assert cov.info["filter_error"] <= 0.02 and cov.info["coherence_error"] <= 0.005
+    names = [k for k in spec.rms if not k.startswith("q:")]
+    assert len(names) == 6
+    for name in names:
+        assert cov.rms[name] == pytest.approx(spec.rms[name], rel=0.01), name
 
 
 def test_bridge_span_integral_converges_and_lumping_overestimates():
