@@ -822,12 +822,15 @@ def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,
 
 _KEYS = {
     "bridge": ("name", "kind", "description", "source", "licence", "rho", "damping", "B",
-               "notes", "published", "structure", "modes", "aerodynamics"),
+               "notes", "published", "structure", "modes", "aerodynamics", "wind"),
     "bridge.structure": ("m", "I", "a", "f_lateral", "f_heave", "f_torsion", "k_lateral",
                          "k_heave", "k_torsion"),
     "bridge.modes": ("file", "convention", "modal_mass", "modal_stiffness", "names"),
     "bridge.aerodynamics": ("kind", "pitch_inertia", "file", "deck", "theta", "pad", "D",
                             "static", "Cd", "dCd", "Cl", "dCl", "Cm", "dCm", "k_theta"),
+    # read by indicial.buffeting.read_buffeting_case: Turbulence's keys, the admittance
+    # and the default response positions along a bridge [m]
+    "bridge.wind": ("kind", "Iu", "Iw", "Lu", "Lw", "Cu", "Cw", "admittance", "nodes"),
 }
 
 

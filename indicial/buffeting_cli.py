@@ -2,7 +2,8 @@
 
 For each wind speed and method (``--method spectral,covariance,time``) the RMS of each
 response (``lateral``, ``vertical``, ``torsion`` on a section; ``vertical@X`` etc. on a
-bridge at the positions ``--nodes X ...``, default midspan and quarter span) is
+bridge at the positions ``--nodes X ...``, default the case's ``[bridge.wind] nodes``,
+else midspan and quarter of the deck; IABSE 2a: midspan and quarter of the main span) is
 printed and written to ``buffeting.json`` (``results[]`` with ``method``, ``U``,
 ``rms`` in m or rad, and a ``units`` table), with the response PSDs as
 ``buffeting-psd.png`` (log-log; for the time method the Welch estimate over the
@@ -70,7 +71,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default spectral,covariance)")
     parser.add_argument("--nodes", nargs="+", type=_node, default=None, metavar="X",
                         help="response positions along a bridge [m], written as given "
-                             "(default midspan and quarter span)")
+                             "(default: the case's nodes, e.g. 0 -406 on iabse-2a, the "
+                             "midspan and quarter point of the main span)")
     parser.add_argument("--admittance", choices=ADMITTANCES, default=None,
                         help="aerodynamic admittance (default: the case's, else davenport)")
     for name, what in (("Iu", "along-wind turbulence intensity [-]"),
@@ -121,6 +123,8 @@ def run(args) -> int:
     if buf.structure.n_nodes == 1 and nodes is not None:
         raise ValueError("--nodes: the case is a section (one strip); give --nodes only for "
                          "a bridge")
+    if nodes is None and buf.nodes is not None:
+        nodes = list(buf.nodes)  # the case's own response positions
     results, psds = [], []
     for U in args.U:
         for method in args.method:
@@ -145,7 +149,7 @@ def run(args) -> int:
     units = {"U": "m/s", "rms": {"lateral": "m", "vertical": "m", "torsion": "rad"},
              "seconds": "s", "duration": "s", "dt": "s",
              "filter_error": "relative PSD error of the shaping filters over the band",
-             "coherence_error": "relative error of the modal load spectra in the load basis",
+             "coherence_error": "relative error of the modal load matrix in the rational coherence model",
              "rms_standard_error": "relative standard error of the RMS (record length)"}
     data = {"case": bc.name, "notes": list(bc.notes), "admittance": str(args.admittance or
             "case default"), "turbulence": vars_of(buf.turbulence), "nodes": nodes,

@@ -34,7 +34,6 @@ import time
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-import numpy as np
 
 import indicial
 from indicial.turbulence import fit_filter, reduced_spectrum
@@ -142,27 +141,68 @@ fig.savefig(OUT / "iabse-1.1a-psd-45.png", dpi=120)
 # coherence. The span integral uses Gauss points on parts of every element (the
 # vertical gust coherence length at torsional frequencies is about 28 m, shorter than
 # the 24-52 m elements). The covariance method represents the spanwise coherence by a
-# frequency-independent load basis; its error on the modal load spectra is reported
-# (``coherence_error``) and shows up most in the lateral response.
+# rational model of the modal load matrix in frequency (a constant plus first-order
+# low-pass terms, each one more filter state); its error is reported
+# (``coherence_error``, a few 1e-4 here) next to the filters' (``filter_error``).
 
 # %%
 bridge = indicial.read_buffeting_case("iabse-2a").buffeting
-nodes = [0.0, -406.0]  # midspan and quarter of the main span
+nodes = list(bridge.nodes)  # the case's: midspan and quarter of the main span, [0, -406]
 speeds2 = [15.0, 30.0, 45.0, 60.0] if not QUICK else [30.0]
-res2 = []
+# the time method on fewer load points (one part per element: its wind field's memory
+# grows with them); its own spectral RMS is the target of its sampling error
+coarse = indicial.read_buffeting_case("iabse-2a", subdivide=1).buffeting
+res2 = {"spectral": [], "covariance": [], "time": []}
 for U in speeds2:
-    t0 = time.perf_counter()
-    s = bridge.spectral(U, nodes)
-    res2.append(s)
-    print(f"U = {U:4.0f}  spectral ({time.perf_counter() - t0:.1f} s)  " +
-          "  ".join(f"{k} {v:.3g}" for k, v in s.rms.items() if not k.startswith("q:")))
-if not QUICK:
-    t0 = time.perf_counter()
-    c = bridge.covariance(45.0, nodes)
-    print(f"U = 45 covariance ({time.perf_counter() - t0:.0f} s with the filter fits; "
-          f"coherence_error {c.info['coherence_error']:.2f})  " +
-          "  ".join(f"{k} {v:.3g}" for k, v in c.rms.items() if not k.startswith("q:")))
+    for m, b, kw in (("spectral", bridge, {}), ("covariance", bridge, {}),
+                     ("time", coarse, {"duration": 3600.0 if not QUICK else 900.0,
+                                       "dt": 0.125, "seed": 2})):
+        t0 = time.perf_counter()
+        r = b.run(U, m, nodes, **kw)
+        res2[m].append(r)
+        print(f"U = {U:4.0f}  {m:10s} ({time.perf_counter() - t0:5.2f} s)  " +
+              "  ".join(f"{k} {v:.3g}" for k, v in r.rms.items() if not k.startswith("q:")))
+    s, c = res2["spectral"][-1], res2["covariance"][-1]
+    # the covariance method within 1 % of the spectral integral on the full bridge
+    for k in s.rms:
+        assert abs(c.rms[k] / s.rms[k] - 1) < 0.01, (U, k)
+print(f"covariance: {c.info['n_states']} states, coherence_error "
+      f"{c.info['coherence_error']:.1g}, filter_error {c.info['filter_error']:.1g}")
 
+# %% [markdown]
+# RMS against wind speed at midspan by the three methods, with the benchmark report's
+# values (IABSE TG3.1, as quoted in the tests of the open code ``wawi``; torsion there
+# in metres, times ``B / 2``). The benchmark's values come from its participants'
+# frequency-domain codes; the differences of 5-10 % are of the size of their spread.
+
+# %%
+REPORT_2A_MIDSPAN = {  # U: (lateral [m], vertical [m], torsion * B/2 [m])
+    15.0: (0.019, 0.058, 0.009), 30.0: (0.128, 0.238, 0.051),
+    45.0: (0.316, 0.508, 0.150), 60.0: (0.557, 0.879, 0.417)}
+fig, axes = plt.subplots(1, 3, figsize=(11, 3.3))
+for i, (ax, name) in enumerate(zip(axes, ("lateral@0", "vertical@0", "torsion@0"))):
+    scale = 31.0 / 2 if name.startswith("torsion") else 1.0
+    for m, mk in (("spectral", "-"), ("covariance", "o"), ("time", "s")):
+        vals = [r.rms[name] * scale for r in res2[m]]
+        if m == "time":
+            err = [2 * v * r.info["rms_standard_error"][name] for v, r in zip(vals, res2[m])]
+            ax.errorbar(speeds2, vals, yerr=err, fmt=mk, mfc="none", label="time (2 s.e.)")
+        else:
+            ax.plot(speeds2, vals, mk, mfc="none", label=m)
+    ax.plot(list(REPORT_2A_MIDSPAN), [v[i] for v in REPORT_2A_MIDSPAN.values()], "k^",
+            label="IABSE report")
+    ax.set_xlabel("U [m/s]")
+    ax.set_ylabel(f"{name} RMS [m]" + (" (x B/2)" if scale != 1.0 else ""))
+    ax.legend(fontsize=7)
+fig.suptitle("IABSE 2a buffeting at midspan")
+fig.tight_layout()
+fig.savefig(OUT / "iabse-2a-rms.png", dpi=120)
+
+# %% [markdown]
+# The PSD of the midspan response at the highest speed.
+
+# %%
+res2 = res2["spectral"]
 fig, ax = plt.subplots(figsize=(6.5, 3.4))
 ok = res2[-1].f > 0
 for name in ("vertical@0", "torsion@0", "lateral@0"):
