@@ -6,9 +6,13 @@ One run measures, at one wind speed (default 45 m/s):
 * the spectral RMS on a reference grid (many points) and on the default grid, and the
   time of each (medians of ``--repeat`` runs);
 * the covariance RMS: the time of the first call (fitting the shaping filters and the
-  load basis, functions of ``n = f L / V`` only, reused at every other speed) and of
-  a call with them fitted (the Lyapunov solution itself), its difference from the
-  reference spectral RMS and its reported ``coherence_error`` and ``filter_error``;
+  rational coherence model, functions of ``n = f L / V`` only, reused at every other
+  speed) and of a call with them fitted (the Lyapunov solution itself), its difference
+  from the reference spectral RMS and its reported ``coherence_error`` and
+  ``filter_error``;
+* the spectral method at equal accuracy: the coarsest of a ladder of grids whose
+  largest RMS difference from the reference is no more than the covariance method's,
+  and its time (the speed-up the issue asks about);
 * the time method per simulated hour: wind-field generation at the load points and
   the response through ``indicial.simulate``, separately, and a Monte Carlo over
   ``--seeds`` records: the sample RMS against the spectral RMS in units of the
@@ -71,7 +75,7 @@ def main(argv=None) -> int:
     t_filters = cov.info["seconds_filters"]
     coherence_error = cov.info["coherence_error"]
     # the Lyapunov solution with the filters fitted, without the error check
-    t_cov, cov = _median(lambda: buf.covariance(U, nodes, check=False), args.repeat)
+    t_cov, cov = _median(lambda: buf.covariance(U, nodes), args.repeat)
     report["covariance"] = {
         "seconds_first_call": t_first, "seconds_filters": t_filters, "seconds_fitted": t_cov,
         "n_states": cov.info["n_states"], "filter_error": cov.info["filter_error"],
@@ -80,6 +84,18 @@ def main(argv=None) -> int:
         "rel_diff_to_reference_spectral": {k: cov.rms[k] / ref.rms[k] - 1 for k in names},
         "speedup_vs_spectral_fitted": t_spec / t_cov,
         "speedup_vs_spectral_first_call": t_spec / t_first}
+    cov_err = max(abs(cov.rms[k] / ref.rms[k] - 1) for k in names)
+    equal = None
+    for n_base, n_peak in ((25, 11), (50, 25), (100, 51), (200, 101), (400, 201), (800, 401)):
+        t_eq, eq = _median(lambda: buf.spectral(U, nodes, n_base=n_base, n_peak=n_peak),
+                           args.repeat)
+        err = max(abs(eq.rms[k] / ref.rms[k] - 1) for k in names)
+        if err <= cov_err:
+            equal = {"n_base": n_base, "n_peak": n_peak, "n_frequencies": int(eq.f.size),
+                     "seconds": t_eq, "max_rel_diff": err, "covariance_max_rel_diff": cov_err,
+                     "speedup_covariance_fitted": t_eq / t_cov}
+            break
+    report["spectral_equal_accuracy"] = equal
 
     # time method, coarser load points (the wind field's memory grows with them)
     coarse = read_buffeting_case("iabse-2a", gauss=2, subdivide=1).buffeting
@@ -117,7 +133,15 @@ def main(argv=None) -> int:
               f"{c['seconds_filters']:.1f} s), fitted {c['seconds_fitted']:.3f} s, "
               f"{c['n_states']} states; speed-up over spectral {c['speedup_vs_spectral_fitted']:.1f}x "
               f"fitted, {c['speedup_vs_spectral_first_call']:.2f}x first call; coherence_error "
-              f"{c['coherence_error']:.2f}, filter_error {c['filter_error']:.3f}")
+              f"{c['coherence_error']:.2g}, filter_error {c['filter_error']:.3f}")
+        e = report["spectral_equal_accuracy"]
+        if e is None:
+            print("spectral at equal accuracy: no grid of the ladder is as accurate")
+        else:
+            print(f"spectral at equal accuracy (max RMS diff {e['max_rel_diff']:.2%} <= "
+                  f"{e['covariance_max_rel_diff']:.2%}): {e['seconds']:.3f} s on "
+                  f"{e['n_frequencies']} frequencies; covariance {e['speedup_covariance_fitted']:.0f}x "
+                  f"faster")
         for k in names:
             print(f"  {k:14s} ref {ref.rms[k]:.4g}  spectral {s['rel_diff_to_reference'][k]:+.2%}"
                   f"  covariance {c['rel_diff_to_reference_spectral'][k]:+.2%}")

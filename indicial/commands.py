@@ -967,7 +967,7 @@ def run_fit(args: argparse.Namespace) -> int:
     if comparison is not None:
         ref = comparison.reference
         if ref is not None:
-            lines.append(f"  p-k on the data: " + (f"{ref.U:.3f} m/s, {ref.f:.3f} Hz"
+            lines.append("  p-k on the data: " + (f"{ref.U:.3f} m/s, {ref.f:.3f} Hz"
                                                    if ref.found else ref.message))
         lines.append(f"  {comparison.rule}")
         for c, entry in zip(comparison.choices, fits):

@@ -302,13 +302,15 @@ class FilterFit:
         return A, B, C
 
 
-def _fit_order(target, n_grid, m, previous=None):
+def _fit_order(target, n_grid, m, previous=None, hopeless=np.inf):
     """Fit log |H|^2 with m real poles and m-1 real zeros.
 
     The best of a few starts (poles and zeros interlaced on log-spaced nodes, and the
     fit of order ``m - 1`` with a pole-zero pair added where its error is largest), each
     least squares on the log error, reweighted towards the minimax (L-infinity) fit.
     Parameters: log poles, log zeros, log gain. Returns ``(x, max relative error)``.
+    The reweighting is skipped when the least-squares fits stay above ``hopeless``
+    (reweighting lowers the largest error by well under that factor).
     """
     from scipy.optimize import least_squares
 
@@ -367,6 +369,8 @@ def _fit_order(target, n_grid, m, previous=None):
         if x is not None:
             tried.append((max_err(x), x))
     tried.sort(key=lambda t: t[0])
+    if tried and tried[0][0] > hopeless:
+        return clip(tried[0][1]), tried[0][0]
     best = None
     for _, x in tried[:2]:
         weights = ones.copy()
@@ -438,7 +442,9 @@ def fit_filter(target, band, *, tol: float = 0.02, order: int | None = None,
     best = None
     previous = None
     for m in orders:
-        x, err = _fit_order(values, grid, m, previous)
+        # an order whose least-squares error is over 4 tol is not refined: it cannot
+        # reach tol, and the next order starts from it all the same
+        x, err = _fit_order(values, grid, m, previous, hopeless=4 * tol)
         previous = x
         if best is None or err < best[1]:
             best = (x, err, m)
