@@ -58,7 +58,7 @@ def main(argv=None) -> int:
     report = {"U": U}
     bc = read_buffeting_case("iabse-2a")
     buf = bc.buffeting
-    nodes = [0.0, -406.0]
+    nodes = list(buf.nodes)  # the case's: the benchmark's nodes 36 and 26, x = 0 and -400 m
     names = None
 
     t_ref, ref = _median(lambda: buf.spectral(U, nodes, n_base=1600, n_peak=801), 1)

@@ -1130,7 +1130,8 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
     Default response positions along a bridge: ``[bridge.wind] nodes`` [m], else
     midspan and quarter of the deck (:func:`node_shapes`).
     Self-excited forces: the case's load model, else a rational (Roger) fit with two
-    lags of its flutter derivatives (:func:`indicial.rational.fit_rational`).
+    lags of its flutter derivatives on their measured range
+    (:func:`indicial.rational.fit_rational`, as ``indicial flutter`` fits them).
 
     Raises
     ------
@@ -1186,10 +1187,16 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
     if model is None:
         from .rational import fit_rational
 
-        fit = fit_rational(case.aerodynamics, n_lags=2)
+        # over the measured range only, as `indicial flutter` does: a table padded far
+        # beyond its measurements (IABSE: U_red 0.05-500) lets the padding dominate the
+        # least squares, and on 2a the heave damping H1* at the modes came out 20-30 %
+        # short, the vertical RMS up to 20 % high (tests/test_iabse_buffeting.py)
+        span = case.measured_range
+        fit = fit_rational(case.aerodynamics, n_lags=2, U_red_range=span)
         model = fit.model
+        where = "all of them" if span is None else f"U_red {span[0]:g}-{span[1]:g}, measured"
         notes.append(f"Self-excited forces: Roger rational fit with two lags of the case's "
-                     f"flutter derivatives ({fit!r}).")
+                     f"flutter derivatives ({where}; {fit!r}).")
     buf = Buffeting(case.structure, model, case.rho, coefficients, turb, admittance=admittance,
                     gauss=gauss, subdivide=subdivide, nodes=nodes)
     return BuffetingCase(case.name, buf, tuple(notes))

@@ -3,7 +3,8 @@
 For each wind speed and method (``--method spectral,covariance,time``) the RMS of each
 response (``lateral``, ``vertical``, ``torsion`` on a section; ``vertical@X`` etc. on a
 bridge at the positions ``--nodes X ...``, default the case's ``[bridge.wind] nodes``,
-else midspan and quarter of the deck; IABSE 2a: midspan and quarter of the main span) is
+else midspan and quarter of the deck; IABSE 2a: the benchmark's midspan and quarter-span
+nodes) is
 printed and written to ``buffeting.json`` (``results[]`` with ``method``, ``U``,
 ``rms`` in m or rad, and a ``units`` table), with the response PSDs as
 ``buffeting-psd.png`` (log-log; for the time method the Welch estimate over the
@@ -71,8 +72,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default spectral,covariance)")
     parser.add_argument("--nodes", nargs="+", type=_node, default=None, metavar="X",
                         help="response positions along a bridge [m], written as given "
-                             "(default: the case's nodes, e.g. 0 -406 on iabse-2a, the "
-                             "midspan and quarter point of the main span)")
+                             "(default: the case's nodes, e.g. 0 -400 on iabse-2a, the "
+                             "benchmark's midspan and quarter-span nodes)")
     parser.add_argument("--admittance", choices=ADMITTANCES, default=None,
                         help="aerodynamic admittance (default: the case's, else davenport)")
     for name, what in (("Iu", "along-wind turbulence intensity [-]"),

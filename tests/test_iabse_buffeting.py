@@ -14,32 +14,29 @@ as quoted in knutankv/wawi tests/test_IABSE_step11c.py and tests/test_IABSE_step
   (wawi tests/models/model_2a/element.json), a deck node here too, not the main-span
   quarter point -406 m (there the RMS are 0.3-1.3 % lower).
 
-What disagrees and why (measured while writing these tests)
------------------------------------------------------------
-``read_buffeting_case`` takes the self-excited forces from a two-lag Roger fit
-(``fit_rational(..., n_lags=2)``) over the WHOLE padded derivative table (U_red 0.05-500),
-not over the measured range (``case.measured_range``: 1.3-17 for BB3, 5-35 for SB). The
-large-U_red end dominates the least squares and the fit loses the heave damping H1* (and
-P1*) where the modes are: BB3 H1* at U_red 10.2 / 14.5 is -4.34 / -7.39 against -6.08 /
--9.37 measured, SB H1* at U_red 5.2 is -1.62 against -4.41, SB P1* about 0 against -0.55.
-Too little aerodynamic damping: the 2a vertical response and the 1.1c spectra are high.
+What disagrees and why (measured)
+--------------------------------
+``read_buffeting_case`` takes the self-excited forces from a two-lag Roger fit of the
+derivatives on their measured range (``case.measured_range``: 1.3-17 for BB3, 5-35 for
+SB), as ``indicial flutter`` does. (A fit over the whole padded table, U_red 0.05-500, let
+the padding dominate: BB3's heave damping H1* came out 20-30 % short at the modes and the
+2a vertical RMS up to 20 % high; that was the default until these tests found it.)
 
 * With the flutter derivatives themselves (the impedance at each frequency, as wawi and
   the report do; ``impedance_from_derivatives`` below) and this library's load spectra,
   the 1.1c impedance matches the report to 0.1 %, the 1.1c spectra at 45 m/s to 0.4 %,
   the 2a spectra at 45 m/s to 8 % (vertical) and 14 % (torsion), the 2a RMS to 10 %.
-* The same ``Buffeting.spectral`` with a two-lag fit over the measured range puts every
-  2a RMS within 10.2 % of the report (``test_2a_rms_fit_on_measured_range``). SB is not
-  fitted well by two lags over its measured range (misfit 54 %), so 1.1c has no such fix.
-
-Those default-model numbers that are outside the tolerance are strict xfails, each with
-its measured value: when the self-excited model improves they XPASS and fail, and the
-mark is to be removed.
+* 2a with the default model: every RMS within 10.2 %, the spectra within 8.3 %
+  (vertical) and 13.9 % (torsion) of the report.
+* 1.1c with the default model is still off: two lags do not fit the SB derivatives
+  (worst misfit 54 %, P1*), and the torsional mode at 15-45 m/s sits at U_red 1.7-5.2,
+  below the measured range. Those numbers are strict xfails, each with its measured
+  value: when the self-excited model improves they XPASS and fail, and the mark is to be
+  removed.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 
 import numpy as np
@@ -48,15 +45,14 @@ import pytest
 from indicial.bridges import read_bridge_case
 from indicial.buffeting import node_shapes, read_buffeting_case
 from indicial.derivatives import ALL_NAMES
-from indicial.rational import fit_rational
 
 B = 31.0  # deck width of both steps [m]
 HALF_B = B / 2  # torsion [rad] -> edge displacement [m], the report's unit
 COMPONENT = {"lateral": 0, "vertical": 1, "torsion": 2}  # rows of node_shapes
 
-DEFAULT_FIT = ("read_buffeting_case's self-excited model (two-lag Roger fit over the padded "
-               "table U_red 0.05-500, which misses the derivatives at the modes' U_red, H1* "
-               "by 20-65 %; module docstring)")
+DEFAULT_FIT = ("read_buffeting_case's self-excited model for 1.1c (two-lag Roger fit of the "
+               "SB derivatives on U_red 5-35, worst misfit 54 % on P1*; the torsional mode "
+               "sits below that range at 15-45 m/s; module docstring)")
 
 
 # --------------------------------------------------------------------------- helpers
@@ -71,18 +67,6 @@ def buffeting(name: str):
 def spectral(name: str, U: float):
     buf = buffeting(name)
     return buf.spectral(U, NODES_2A) if name == "iabse-2a" else buf.spectral(U)
-
-
-@functools.cache
-def buffeting_fit_on_measured_range(name: str):
-    case = read_bridge_case(name)
-    fit = fit_rational(case.aerodynamics, n_lags=2, U_red_range=case.measured_range)
-    return dataclasses.replace(buffeting(name), model=fit.model)
-
-
-@functools.cache
-def spectral_fit_on_measured_range(name: str, U: float):
-    return buffeting_fit_on_measured_range(name).spectral(U, NODES_2A)
 
 
 def impedance_from_derivatives(structure, derivatives, rho, f, U):
@@ -169,9 +153,9 @@ RMS_11C = {15.0: (0.0952, 0.173, 0.0211), 30.0: (0.4319, 0.5596, 0.1134),
 # scatter of the benchmark's participants
 RMS_TOL_11C = 0.15
 # measured, outside RMS_TOL_11C with the default model (its impedance is the cause, see
-# test_11c_impedance); the other eight are within 10.1 % (vertical at 45 m/s)
-RMS_11C_XFAIL = {(15.0, "lateral"): 0.1482, (15.0, "vertical"): 0.2291,
-                 (30.0, "lateral"): 0.5001, (30.0, "vertical"): 0.6545}
+# test_11c_impedance); the other nine are within 11.8 % (lateral at 45 m/s)
+RMS_11C_XFAIL = {(15.0, "lateral"): 0.1341, (15.0, "vertical"): 0.2392,
+                 (60.0, "lateral"): 1.4591}
 
 
 def test_11c_wind_spectra():
@@ -211,8 +195,8 @@ def test_11c_impedance_from_derivatives(comp):
         f"{DEFAULT_FIT}: Z_{comp} at 0.278 Hz, 45 m/s is {ours} e4 against {Z_11C[comp] / 1e4} "
         f"e4 ({err} off); the derivatives give the report's within 0.1 %")))
     for comp, ours, err in [("lateral", "-6.73+0.01j", "1.5 %"),
-                            ("vertical", "-6.11+0.30j", "8 %"),
-                            ("torsion", "-149.8+69.0j", "8 %")]])
+                            ("vertical", "-6.18+0.28j", "8 %"),
+                            ("torsion", "-132.2+67.3j", "16 %")]])
 def test_11c_impedance(comp):
     # wawi's 1 % (the report gives 3-5 digits)
     Z = _impedance_library(buffeting("iabse-1.1c"), F_11C, 45.0)
@@ -235,8 +219,8 @@ def test_11c_spectra_45_from_derivatives(comp):
     pytest.param(comp, marks=pytest.mark.xfail(strict=True, reason=(
         f"{DEFAULT_FIT}: 1.1c {comp} PSD at 45 m/s up to {worst} off the report (at {where} "
         f"Hz); with the derivatives within 0.4 %")))
-    for comp, worst, where in [("lateral", "+81 %", "0.234"), ("vertical", "+49 %", "0.1"),
-                               ("torsion", "+189 %", "0.1")]])
+    for comp, worst, where in [("lateral", "-39 %", "0.052"), ("vertical", "+36 %", "0.278"),
+                               ("torsion", "+43 %", "0.278")]])
 def test_11c_spectra_45(comp):
     # wawi's 5 %
     ours = in_report_units(comp, response_psd("iabse-1.1c", F_RS_11C, 45.0)[comp])
@@ -279,15 +263,9 @@ RMS_2A = {15.0: (0.019, 0.058, 0.009, 0.015, 0.078, 0.006),
 RMS_KEYS_2A = ("lateral@0", "vertical@0", "torsion@0",
                "lateral@-400", "vertical@-400", "torsion@-400")
 # tolerance: wawi's, 15 % (20 % for the quarter-span torsion), the participants' scatter;
-# with the derivatives' impedance the worst is 10.1 % (lateral at 15 m/s; 0.019 has two
-# digits) and the same holds for spectral with the fit on the measured range
+# measured with the default model: the worst is 10.2 % (lateral at 15 m/s; 0.019 has two
+# digits), as with the derivatives' impedance (10.1 %)
 RMS_TOL_2A = {key: 0.20 if key == "torsion@-400" else 0.15 for key in RMS_KEYS_2A}
-# measured, outside the tolerance with the default model; then with the derivatives'
-# impedance and with the fit on the measured range (those all within 4.5 %)
-RMS_2A_XFAIL = {(15.0, "vertical@0"): (0.0688, 0.0563, 0.0566),
-                (15.0, "vertical@-400"): (0.0938, 0.0761, 0.0770),
-                (30.0, "vertical@0"): (0.2768, 0.2400, 0.2402),
-                (60.0, "torsion@0"): (0.3527, 0.4035, 0.3983)}
 
 # test_RS_spectra of the same file at 45 m/s: PSDs [m^2/Hz] (torsion times (B/2)^2) at the
 # first len(...) of these frequencies [Hz]
@@ -314,32 +292,13 @@ RS_2A_45 = {
 # Gauss points on 4 parts of every element) up to 14 % below; the report lies between.
 RS_TOL_2A = {"vertical@0": 0.10, "torsion@0": 0.20, "vertical@-400": 0.10,
              "torsion@-400": 0.20}
-RS_2A_XFAIL = {"vertical@0": ("+51 %", "0.142"), "vertical@-400": ("+43 %", "0.142")}
 
 
-@pytest.mark.parametrize("U, key", [
-    pytest.param(U, key, marks=[pytest.mark.xfail(strict=True, reason=(
-        f"{DEFAULT_FIT}: 2a {key} RMS at {U:g} m/s is {RMS_2A_XFAIL[U, key][0]:.4g} m against "
-        f"{RMS_2A[U][RMS_KEYS_2A.index(key)]} "
-        f"({RMS_2A_XFAIL[U, key][0] / RMS_2A[U][RMS_KEYS_2A.index(key)] - 1:+.1%}); with "
-        f"the derivatives {RMS_2A_XFAIL[U, key][1]:.4g}, with the fit on the measured range "
-        f"{RMS_2A_XFAIL[U, key][2]:.4g}"))] if (U, key) in RMS_2A_XFAIL else [])
-    for U in RMS_2A for key in RMS_KEYS_2A])
+@pytest.mark.parametrize("U, key", [(U, key) for U in RMS_2A for key in RMS_KEYS_2A])
 def test_2a_rms(U, key):
     r = spectral("iabse-2a", U)
     ours = r.rms[key] * (HALF_B if key.startswith("torsion") else 1.0)
     assert ours == pytest.approx(RMS_2A[U][RMS_KEYS_2A.index(key)], rel=RMS_TOL_2A[key])
-
-
-@pytest.mark.parametrize("U", list(RMS_2A))
-def test_2a_rms_fit_on_measured_range(U):
-    # The same spectral method with the self-excited fit on the derivatives' measured range
-    # (U_red 1.3-17): all 24 values within 10.2 % (the worst: lateral at 15 m/s, as with
-    # the derivatives themselves). Same tolerances as test_2a_rms.
-    r = spectral_fit_on_measured_range("iabse-2a", U)
-    for key, ref in zip(RMS_KEYS_2A, RMS_2A[U]):
-        ours = r.rms[key] * (HALF_B if key.startswith("torsion") else 1.0)
-        assert ours == pytest.approx(ref, rel=RMS_TOL_2A[key]), key
 
 
 @pytest.mark.parametrize("key", list(RS_2A_45))
@@ -351,14 +310,9 @@ def test_2a_spectra_45_from_derivatives(key):
     np.testing.assert_allclose(ours, RS_2A_45[key], rtol=RS_TOL_2A[key])
 
 
-@pytest.mark.parametrize("key", [
-    pytest.param(key, marks=[pytest.mark.xfail(strict=True, reason=(
-        f"{DEFAULT_FIT}: 2a {key} PSD at 45 m/s up to {RS_2A_XFAIL[key][0]} off the report "
-        f"(at {RS_2A_XFAIL[key][1]} Hz); with the derivatives within 8.2 %"))]
-                 if key in RS_2A_XFAIL else [])
-    for key in RS_2A_45])
+@pytest.mark.parametrize("key", list(RS_2A_45))
 def test_2a_spectra_45(key):
-    # the default model; measured torsion within 15.0 % (midspan) and 10.5 % (quarter span)
+    # the default model; measured: vertical within 8.3 %, torsion within 13.9 %
     f = F_RS_2A[:len(RS_2A_45[key])]
     ours = in_report_units(key, response_psd("iabse-2a", f, 45.0)[key])
     np.testing.assert_allclose(ours, RS_2A_45[key], rtol=RS_TOL_2A[key])

@@ -147,7 +147,7 @@ fig.savefig(OUT / "iabse-1.1a-psd-45.png", dpi=120)
 
 # %%
 bridge = indicial.read_buffeting_case("iabse-2a").buffeting
-nodes = list(bridge.nodes)  # the case's: midspan and quarter of the main span, [0, -406]
+nodes = list(bridge.nodes)  # the case's: the benchmark's nodes 36 and 26, [0, -400]
 speeds2 = [15.0, 30.0, 45.0, 60.0] if not QUICK else [30.0]
 # the time method on fewer load points (one part per element: its wind field's memory
 # grows with them); its own spectral RMS is the target of its sampling error
