@@ -103,6 +103,7 @@ from .turbulence import (
 )
 
 ADMITTANCES = ("none", "davenport", "sears")
+AERODYNAMICS = ("model", "derivatives")
 #: Shaping-filter fits shared by every model with the same target (:meth:`Buffeting._fit`),
 #: oldest dropped first beyond 64.
 _FITS: dict = {}
@@ -352,6 +353,9 @@ class Buffeting:
     nodes : sequence of float, optional
         Default response positions along a bridge [m] (:func:`node_shapes`); without
         them, midspan and quarter of the deck.
+    derivatives : FlutterDerivatives or ExactDerivatives, optional
+        The flutter derivatives behind the load model, for
+        ``spectral(..., aerodynamics="derivatives")``.
 
     Examples
     --------
@@ -377,6 +381,7 @@ class Buffeting:
     gauss: int = 2
     subdivide: int = 4
     nodes: tuple | None = None
+    derivatives: object = None
     _cache: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self):
@@ -504,8 +509,22 @@ class Buffeting:
             parts.append(pts[(pts > lo) & (pts < hi)])
         return np.unique(np.concatenate(parts))
 
-    def frequency_response(self, f, U: float) -> np.ndarray:
-        """``H(f)`` from the inputs (``force_signs * Q``) to ``q``: shape (n_f, N, N)."""
+    def frequency_response(self, f, U: float, aerodynamics: str = "model") -> np.ndarray:
+        """``H(f)`` from the inputs (``force_signs * Q``) to ``q``: shape (n_f, N, N).
+
+        ``aerodynamics="model"``: of the state-space model (the self-excited load
+        model's lag states); ``"derivatives"``: from the flutter derivatives
+        themselves at each frequency (:func:`derivative_frequency_response`).
+        """
+        _checks.choice("aerodynamics", aerodynamics, AERODYNAMICS)
+        if aerodynamics == "derivatives":
+            if self.derivatives is None:
+                raise ValueError(
+                    "aerodynamics='derivatives' needs the flutter derivatives: give "
+                    "Buffeting(derivatives=...) (read_buffeting_case does for measured data)")
+            self._state_matrix(U)  # below the model's flutter onset, or a clear error
+            return derivative_frequency_response(self.structure, self.derivatives, self.rho,
+                                                 f, U)
         return _frequency_response(self._state_matrix(U), self._assembly(), f)
 
     def load_psd(self, f, U: float) -> np.ndarray:
@@ -546,7 +565,7 @@ class Buffeting:
     # ------------------------------------------------------------------ methods
 
     def spectral(self, U: float, nodes=None, *, band=None, n_base: int = 400,
-                 n_peak: int = 201) -> BuffetingResult:
+                 n_peak: int = 201, aerodynamics: str = "model") -> BuffetingResult:
         """RMS and PSD by the frequency-domain integral (module docstring).
 
         Parameters
@@ -560,21 +579,29 @@ class Buffeting:
             it must cover the in-wind natural frequencies.
         n_base, n_peak : int
             Log-spaced points over the band, and points clustered at each pole.
+        aerodynamics : {"model", "derivatives"}
+            The self-excited forces of the load model (the same as the covariance and
+            time methods), or the flutter derivatives themselves at each frequency (the
+            frequency-domain practice, e.g. the IABSE benchmark's): the difference is
+            the load model's fit error in the response. The grid clusters its points
+            at the model's poles either way.
         """
         U = _checks.positive("U", U)
         f = self.frequency_grid(U, band, n_base, n_peak)
         Sff = self.load_psd(f, U)
-        return self._spectral_from(U, f, Sff, nodes)
+        return self._spectral_from(U, f, Sff, nodes, aerodynamics=aerodynamics)
 
-    def _spectral_from(self, U, f, Sff, nodes, method="spectral", info=None):
-        H = self.frequency_response(f, U)
+    def _spectral_from(self, U, f, Sff, nodes, method="spectral", info=None,
+                       aerodynamics="model"):
+        H = self.frequency_response(f, U, aerodynamics)
         Sqq = np.einsum("fij,fjk,flk->fil", H, Sff, H.conj()).real
         psd, rms = {}, {}
         for name, row in self._responses(nodes):
             s = np.einsum("i,fij,j->f", row, Sqq, row)
             psd[name] = s
             rms[name] = float(math.sqrt(max(np.trapezoid(s, f), 0.0)))
-        info = dict(info or {}, n_frequencies=int(f.size), band=(float(f[1]), float(f[-1])))
+        info = dict(info or {}, n_frequencies=int(f.size), band=(float(f[1]), float(f[-1])),
+                    aerodynamics=aerodynamics)
         return BuffetingResult(method, U, rms, f=f, psd=psd, info=info)
 
     # covariance ---------------------------------------------------------------
@@ -1033,6 +1060,38 @@ def _frequency_response(A, asm, f):
     return np.stack([np.linalg.solve(2j * np.pi * fk * eye - A, asm.B)[:N] for fk in f])
 
 
+def derivative_frequency_response(structure, derivatives, rho: float, f, U: float) -> np.ndarray:
+    """Frequency response from flutter derivatives, without a load model.
+
+    ``H(f) = [K - K_ae - w^2 M + i w (C - C_ae)]^-1 diag(force_signs)``, ``w = 2 pi f``,
+    with the aerodynamic stiffness and damping of the multimode p-k
+    (:func:`indicial.eigen_flutter`) from the 18 derivatives at ``U_red = U / (f B)``,
+    held constant outside their table; below the table's lowest frequency the
+    aerodynamic matrices keep their values at its end (the quasi-steady limit).
+    The inputs are those of :func:`frequency_response`; shape ``(n_f, N, N)``.
+    """
+    from .flutter import _PK
+
+    st = as_structure(structure)
+    U = _checks.positive("U", U)
+    f = _checks.non_negative_array("f", f)
+    pk = _PK(st, derivatives, _checks.positive("rho", rho), extrapolate=True)
+    signs = np.diag(st.force_signs.astype(float))
+    # below the table's lowest frequency (U_red beyond its end) the aerodynamic stiffness
+    # and damping are held at their values there: the quasi-steady limit, exact where
+    # the derivatives grow as U_red^2 (stiffness) and U_red (damping)
+    hi = min(float(derivatives.U_red_range[1]), 1e9)
+    w_end = 2 * np.pi * U / (st.B * hi)
+    end = pk.aero(U, w_end)
+    out = np.empty((f.size, st.n_coordinates, st.n_coordinates), dtype=complex)
+    for k, fk in enumerate(f):
+        w = 2 * np.pi * fk
+        Kae, Cae, _ = end if w < w_end else pk.aero(U, w)
+        Z = st.stiffness - Kae - w * w * st.mass + 1j * w * (st.damping - Cae)
+        out[k] = np.linalg.solve(Z, signs)
+    return out
+
+
 def frequency_response(structure, model, U: float, rho: float, f) -> np.ndarray:
     """Frequency response of the aeroelastic system from its inputs to ``q``.
 
@@ -1198,5 +1257,6 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
         notes.append(f"Self-excited forces: Roger rational fit with two lags of the case's "
                      f"flutter derivatives ({where}; {fit!r}).")
     buf = Buffeting(case.structure, model, case.rho, coefficients, turb, admittance=admittance,
-                    gauss=gauss, subdivide=subdivide, nodes=nodes)
+                    gauss=gauss, subdivide=subdivide, nodes=nodes,
+                    derivatives=case.aerodynamics)
     return BuffetingCase(case.name, buf, tuple(notes))

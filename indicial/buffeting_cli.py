@@ -21,6 +21,7 @@ from pathlib import Path
 
 METHODS = ("spectral", "covariance", "time")
 ADMITTANCES = ("none", "davenport", "sears", "kuessner")
+AERODYNAMICS = ("model", "derivatives")  # indicial.buffeting.AERODYNAMICS (a lazy import)
 
 
 def _positive(text: str) -> float:
@@ -74,6 +75,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="response positions along a bridge [m], written as given "
                              "(default: the case's nodes, e.g. 0 -400 on iabse-2a, the "
                              "benchmark's midspan and quarter-span nodes)")
+    parser.add_argument("--aerodynamics", choices=AERODYNAMICS, default="model",
+                        help="self-excited forces of the spectral method: the load model "
+                             "(as covariance and time, default) or the case's flutter "
+                             "derivatives themselves at each frequency")
     parser.add_argument("--admittance", choices=ADMITTANCES, default=None,
                         help="aerodynamic admittance (default: the case's, else davenport)")
     for name, what in (("Iu", "along-wind turbulence intensity [-]"),
@@ -130,6 +135,8 @@ def run(args) -> int:
     for U in args.U:
         for method in args.method:
             kwargs = {}
+            if method == "spectral":
+                kwargs = {"aerodynamics": args.aerodynamics}
             if method == "time":
                 kwargs = dict(duration=args.duration, dt=args.dt, seed=args.seed)
             t0 = time.time()
@@ -154,6 +161,7 @@ def run(args) -> int:
              "rms_standard_error": "relative standard error of the RMS (record length)"}
     data = {"case": bc.name, "notes": list(bc.notes), "admittance": str(args.admittance or
             "case default"), "turbulence": vars_of(buf.turbulence), "nodes": nodes,
+            "spectral_aerodynamics": args.aerodynamics,
             "results": results, "units": units, "seconds": time.time() - started}
     batch = _files.Batch()
     written = [batch.json(out / "buffeting.json", data)]

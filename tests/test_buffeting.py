@@ -180,6 +180,31 @@ def test_section_covariance_equals_spectral_within_1_percent(admittance):
         assert cov.rms[name] == pytest.approx(own.rms[name], rel=2e-3), name
 
 
+def test_frequency_response_from_derivatives_equals_the_models_own():
+    from indicial.buffeting import derivative_frequency_response
+
+    # a load model's own derivatives, tabulated densely: the p-k impedance built from them
+    # is the state-space model's frequency response (interpolation error only)
+    model = thin_airfoil()
+    fd = model.derivatives(np.geomspace(0.05, 2000.0, 4000))
+    U = 40.0
+    f = np.array([0.0, 0.02, 0.09, 0.1, 0.11, 0.25, 0.278, 0.3, 0.6])
+    H_model = frequency_response(SECTION_11A, model, U, 1.22, f)
+    H_fd = derivative_frequency_response(SECTION_11A, fd, 1.22, f, U)
+    scale = np.abs(H_model).max(axis=(1, 2))[:, None, None]
+    np.testing.assert_allclose(H_fd / scale, H_model / scale, atol=2e-4)
+    buf = Buffeting(SECTION_11A, model, 1.22, FLAT, TURB_11A, admittance="davenport",
+                    derivatives=fd)
+    a, b = buf.spectral(U), buf.spectral(U, aerodynamics="derivatives")
+    assert b.info["aerodynamics"] == "derivatives"
+    for name in ("vertical", "torsion"):
+        assert b.rms[name] == pytest.approx(a.rms[name], rel=1e-3), name
+    with pytest.raises(ValueError, match="aerodynamics"):
+        Buffeting(SECTION_11A, model, 1.22, FLAT, TURB_11A).spectral(U, aerodynamics="derivatives")
+    with pytest.raises(ValueError, match="aerodynamics"):
+        buf.spectral(U, aerodynamics="measured")
+
+
 def test_section_3dof_with_u_and_w_covariance_equals_spectral():
     from indicial.structure import Section3
 
@@ -376,6 +401,22 @@ def test_cli_buffeting_writes_rms_per_method_and_speed(tmp_path, capsys):
             main(["buffeting", "iabse-1.1a", "--U", "15", *bad])
         assert stop.value.code == 2
         assert named in capsys.readouterr().err
+
+
+def test_cli_buffeting_spectral_with_the_derivatives_themselves(tmp_path):
+    import json
+
+    from indicial.buffeting import read_buffeting_case
+    from indicial.cli import main
+
+    out = tmp_path / "buf"
+    assert main(["buffeting", "iabse-1.1c", "--U", "45", "--method", "spectral",
+                 "--aerodynamics", "derivatives", "--out", str(out), "--no-plot"]) == 0
+    data = json.loads((out / "buffeting.json").read_text())
+    assert data["spectral_aerodynamics"] == "derivatives"
+    api = read_buffeting_case("iabse-1.1c").buffeting.spectral(45.0, aerodynamics="derivatives")
+    for name, value in data["results"][0]["rms"].items():
+        assert value == pytest.approx(api.rms[name], rel=1e-12), name
 
 
 # --------------------------------------------------------------------------- IABSE 1.1a

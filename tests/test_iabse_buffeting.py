@@ -326,3 +326,33 @@ def test_2a_spectral_psd_is_the_pieces():
     for key in RS_2A_45:
         np.testing.assert_allclose(np.interp(F_RS_2A, r.f, r.psd[key]), pieces[key],
                                    rtol=2e-2, err_msg=key)
+
+
+# --------------------------------------------------------------------------- derivatives
+
+
+@functools.cache
+def spectral_from_derivatives(name: str, U: float):
+    buf = buffeting(name)
+    nodes = NODES_2A if name == "iabse-2a" else None
+    return buf.spectral(U, nodes, aerodynamics="derivatives")
+
+
+@pytest.mark.parametrize("U", list(RMS_11C))
+def test_11c_rms_with_the_derivatives_themselves(U):
+    # Buffeting.spectral(aerodynamics="derivatives"): the library's own impedance from the
+    # case's derivatives (derivative_frequency_response), no rational fit. Measured: all
+    # 12 within 12.0 % (vertical at 15 m/s); the default model's xfails above are the fit.
+    r = spectral_from_derivatives("iabse-1.1c", U)
+    for comp, c in COMPONENT.items():
+        ours = r.rms[comp] * (HALF_B if comp == "torsion" else 1.0)
+        assert ours == pytest.approx(RMS_11C[U][c], rel=RMS_TOL_11C), comp
+
+
+@pytest.mark.parametrize("U", list(RMS_2A))
+def test_2a_rms_with_the_derivatives_themselves(U):
+    # measured: all 24 within 10.2 % (lateral at midspan, 15 m/s), as the default model
+    r = spectral_from_derivatives("iabse-2a", U)
+    for key, ref in zip(RMS_KEYS_2A, RMS_2A[U]):
+        ours = r.rms[key] * (HALF_B if key.startswith("torsion") else 1.0)
+        assert ours == pytest.approx(ref, rel=RMS_TOL_2A[key]), key
