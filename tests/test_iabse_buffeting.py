@@ -227,16 +227,6 @@ def test_11c_spectra_45(comp):
     np.testing.assert_allclose(ours, RS_11C_45[comp], rtol=5e-2)
 
 
-def test_11c_spectral_psd_is_the_pieces():
-    # Buffeting.spectral's own PSD (its grid, interpolated) agrees with H S_ff H^* at the
-    # report's frequencies: measured within 1 %.
-    r = spectral("iabse-1.1c", 45.0)
-    pieces = response_psd("iabse-1.1c", F_RS_11C, 45.0)
-    for comp in COMPONENT:
-        np.testing.assert_allclose(np.interp(F_RS_11C, r.f, r.psd[comp]), pieces[comp],
-                                   rtol=2e-2, err_msg=comp)
-
-
 @pytest.mark.parametrize("U, comp", [
     pytest.param(U, comp, marks=[pytest.mark.xfail(strict=True, reason=(
         f"{DEFAULT_FIT}: 1.1c {comp} RMS at {U:g} m/s is {RMS_11C_XFAIL[U, comp]:.4g} m "
@@ -318,14 +308,31 @@ def test_2a_spectra_45(key):
     np.testing.assert_allclose(ours, RS_2A_45[key], rtol=RS_TOL_2A[key])
 
 
-def test_2a_spectral_psd_is_the_pieces():
+@pytest.mark.parametrize("name", ["iabse-1.1c", "iabse-2a"])
+def test_spectral_psd_is_the_pieces(name):
     # Buffeting.spectral's own PSD (its grid, interpolated) agrees with H S_ff H^* at the
-    # report's frequencies (measured within 0.5 %)
-    r = spectral("iabse-2a", 45.0)
-    pieces = response_psd("iabse-2a", F_RS_2A, 45.0)
-    for key in RS_2A_45:
-        np.testing.assert_allclose(np.interp(F_RS_2A, r.f, r.psd[key]), pieces[key],
+    # report's frequencies: measured within 0.9 % (1.1c) and 0.5 % (2a)
+    f, keys = (F_RS_11C, list(COMPONENT)) if name == "iabse-1.1c" else (F_RS_2A, list(RS_2A_45))
+    r = spectral(name, 45.0)
+    pieces = response_psd(name, f, 45.0)
+    for key in keys:
+        np.testing.assert_allclose(np.interp(f, r.f, r.psd[key]), pieces[key],
                                    rtol=2e-2, err_msg=key)
+
+
+@pytest.mark.parametrize("name", ["iabse-1.1c", "iabse-2a"])
+def test_library_impedance_from_derivatives_is_this_files(name):
+    # impedance_from_derivatives above is written from Scanlan & Tomko's forces on purpose,
+    # independently of the library's derivative_frequency_response (which reuses the
+    # multimode p-k's aerodynamic matrices): the two agree
+    from indicial.buffeting import derivative_frequency_response
+
+    buf, case = buffeting(name), read_bridge_case(name)
+    f = F_RS_11C[1:] if name == "iabse-1.1c" else F_RS_2A
+    ours = derivative_frequency_response(buf.structure, case.aerodynamics, buf.rho, f, 45.0)
+    ref = exact_H(name, f, 45.0)
+    scale = np.abs(ref).max(axis=(1, 2))[:, None, None]
+    np.testing.assert_allclose(ours / scale, ref / scale, atol=1e-9)
 
 
 # --------------------------------------------------------------------------- derivatives
