@@ -2,7 +2,7 @@
 
 The IABSE TG3.1 step 2a bridge (shipped case ``iabse-2a``, 12 modes, measured BB3
 derivatives) with a rational load model of ``--lags`` shared lag rates fitted to the
-derivatives (:func:`indicial.rational.fit_rational`): times ``flutter_onset`` (the
+derivatives (:func:`indicial.identify.rational.fit_rational`): times ``flutter_onset`` (the
 state space; with and without branch tracking) and ``eigen_flutter`` (p-k with the
 measured derivatives, and with the fitted model's own derivatives) at the same
 relative tolerance, in one run, and prints medians, their ratio and the state count.
@@ -22,10 +22,10 @@ import numpy as np
 from bench_flutter import _median_time  # same folder: the one timing rule of the benchmarks
 
 from indicial import eigen_flutter, flutter_onset
-from indicial.bridges import read_bridge_case
-from indicial.rational import fit_rational
-from indicial.statespace import assemble
-from indicial.structure import ModalStructure
+from indicial.cases.bridges import read_bridge_case
+from indicial.identify.rational import fit_rational
+from indicial.analysis.statespace import assemble
+from indicial.structure.modal import ModalStructure
 
 
 def repeated(st: ModalStructure, copies: int) -> ModalStructure:
@@ -47,7 +47,7 @@ def renoded(st: ModalStructure, factor: float) -> ModalStructure:
     ``factor - 1`` nodes linearly interpolated into each element (factor > 1)."""
     import dataclasses
 
-    from indicial.structure import span_weights
+    from indicial.structure.modal import span_weights
 
     if factor < 1:
         keep = np.unique(np.r_[np.arange(0, st.n_nodes, int(round(1 / factor))), st.n_nodes - 1])

@@ -43,9 +43,9 @@ def _median(fn, repeat):
 def main(argv=None) -> int:
     import numpy as np
 
-    from indicial.buffeting import read_buffeting_case
-    from indicial.response import simulate
-    from indicial.turbulence import simulate_wind
+    from indicial.wind.buffeting import read_buffeting_case
+    from indicial.analysis.response import simulate
+    from indicial.wind.turbulence import simulate_wind
 
     p = argparse.ArgumentParser(prog="bench_buffeting", description=__doc__.splitlines()[0])
     p.add_argument("--U", type=float, default=45.0)

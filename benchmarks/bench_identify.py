@@ -57,8 +57,8 @@ from pathlib import Path
 import numpy as np
 
 from indicial import FlutterDerivatives, Section, eigen_flutter, presets
-from indicial.conventions import to_scanlan
-from indicial.identify import _check_onset, fit_general, fit_indicial
+from indicial.aero.conventions import to_scanlan
+from indicial.identify.core import _check_onset, fit_general, fit_indicial
 
 TARGET = 2.0  # s, median (issue 4)
 #: issue 11's extended one-group model: the paper's four terms (one slope each), one
@@ -262,7 +262,7 @@ def main(argv=None) -> int:
                       f"{r['with_reference']}")
         result["langenuen"] = rows
     if args.json:
-        from indicial._files import write_json
+        from indicial._support.files import write_json
 
         write_json(args.json, result)
     return 0

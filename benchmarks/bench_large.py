@@ -40,10 +40,12 @@ import time
 
 import numpy as np
 
-from indicial import _continuation, _threads, flutter_onset, presets, response
-from indicial.response import stream
-from indicial.statespace import assemble
-from indicial.structure import ModalStructure
+from indicial import flutter_onset, presets
+from indicial.analysis import continuation as _continuation, response
+from indicial._support import threads as _threads
+from indicial.analysis.response import stream
+from indicial.analysis.statespace import assemble
+from indicial.structure.modal import ModalStructure
 
 RHO = 1.25
 U_FORCED = 10.0  # m/s, below the onset (15.27 m/s)
@@ -266,8 +268,8 @@ def flutter(states, repeat, say, iabse=True):
     if iabse:
         import warnings
 
-        from indicial.cases import read_case
-        from indicial.rational import fit_rational
+        from indicial.cases.sections import read_case
+        from indicial.identify.rational import fit_rational
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")

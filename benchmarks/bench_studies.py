@@ -5,7 +5,7 @@ case (default the paper's streamlined section), each the flutter onset exactly a
 ``indicial flutter CASE --rho R --damping Z`` computes it, run
 
 * in a plain loop in this process (``scheduler="loop"``),
-* on Dask's local ``processes`` scheduler (the default of :func:`indicial.studies.study`
+* on Dask's local ``processes`` scheduler (the default of :func:`indicial.workflows.studies.study`
   when Dask is installed) and on its ``threads`` scheduler,
 
 and the overhead per task: the same runs with an analysis that does nothing
@@ -24,7 +24,7 @@ import sys
 import time
 
 from indicial import studies
-from indicial.cases import read_case
+from indicial.cases.sections import read_case
 
 
 def nothing(sample):

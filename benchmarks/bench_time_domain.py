@@ -1,6 +1,6 @@
 """History (the paper's full-history convolution) against the recursive engine.
 
-A thin wrapper around :mod:`indicial.bench`, the code behind ``indicial bench``; it
+A thin wrapper around :mod:`indicial.cli.bench`, the code behind ``indicial bench``; it
 takes the same options. One run measures per length the median times, the
 ``tracemalloc`` peaks, the largest difference, the fitted growth exponents, the
 comparison with ``control.forced_response`` on 10^6 steps, a streamed 10^7-step run
@@ -16,7 +16,7 @@ import sys
 
 
 def main(argv=None) -> int:
-    from indicial import bench  # imports no NumPy: --blas-threads can still act
+    from indicial.cli import bench  # imports no NumPy: --blas-threads can still act
 
     parser = argparse.ArgumentParser(prog="bench_time_domain", description=__doc__.splitlines()[0])
     bench.add_arguments(parser)

@@ -303,7 +303,7 @@ def plot_indicial_functions(functions, ax=None, *, s_max: float = 40.0,
     -------
     Axes
     """
-    from .functions import IndicialFunction, wagner as wagner_function
+    from .aero.functions import IndicialFunction, wagner as wagner_function
 
     if isinstance(functions, IndicialFunction):
         functions = {"Phi": functions}
@@ -389,7 +389,7 @@ def plot_psd(frequency, psd, ax=None, *, label: str | None = None,
     """A power spectral density against frequency.
 
     The layout of the paper's Figs. 4-5 (right) and 12. The spectrum is computed
-    elsewhere (``indicial.postprocess``); this only draws it.
+    elsewhere (``indicial.analysis.postprocess``); this only draws it.
 
     Parameters
     ----------
@@ -452,7 +452,7 @@ def plot_benchmark(result, axes=None):
     Parameters
     ----------
     result : dict
-        From :func:`indicial.bench.benchmark` (or the JSON file ``indicial bench``
+        From :func:`indicial.cli.bench.benchmark` (or the JSON file ``indicial bench``
         writes): ``lengths`` rows with ``steps``, ``recursive_time``, ``history_time``,
         and ``convergence`` rows with ``integrator``, ``beta``, ``dt``,
         ``max_difference``.
@@ -532,7 +532,7 @@ def plot_mode_shape(structure, result, axes=None, *, half_width: bool = True):
     ValueError
         If the result found no onset or carries no mode.
     """
-    from .structure import as_structure
+    from .structure.modal import as_structure
 
     if not getattr(result, "found", False) or getattr(result, "mode", None) is None:
         raise ValueError("result must be a found onset with a critical mode (result.mode)")

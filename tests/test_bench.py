@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from indicial import cli
-from indicial.bench import Progress, benchmark, fit_exponent
+from indicial.cli.bench import Progress, benchmark, fit_exponent
 
 TINY = dict(lengths=(200, 400, 800), budget=30.0, repeat=2, peer_steps=3000,
             stream_steps=20000, convergence_t_end=0.05, blas_repeat=1)
@@ -70,7 +70,7 @@ def test_both_blas_settings_are_reported(result):
             assert b[setting][key] > 0
     assert b["simulate_ratio_default_over_single"] == pytest.approx(
         b["default"]["simulate_20s"] / b["single"]["simulate_20s"])
-    from indicial.bench import _table
+    from indicial.cli.bench import _table
 
     assert "OPENBLAS_NUM_THREADS=1" in _table(result)
 
@@ -124,7 +124,7 @@ def test_cli_table(capsys):
 
 
 def test_table_flags_a_negative_cost_coefficient(result):
-    from indicial.bench import _table
+    from indicial.cli.bench import _table
 
     assert "steps^p" in _table(result)
     h = dict(result["exponents"]["history_time_model"], per_step_squared=-1e-9)
@@ -146,12 +146,12 @@ def test_cli_bad_input_exits_2(extra, match, capsys):
 
 def test_cli_checks_out_before_any_timing(tmp_path, capsys, monkeypatch):
     """An unusable --out is reported at once, not after the whole (minutes-long) run."""
-    import indicial.bench
+    import indicial.cli.bench
 
     def must_not_run(*args, **kwargs):
         raise AssertionError("benchmark ran before --out was checked")
 
-    monkeypatch.setattr(indicial.bench, "benchmark", must_not_run)
+    monkeypatch.setattr(indicial.cli.bench, "benchmark", must_not_run)
     (tmp_path / "afile").write_text("")
     assert cli.main(["bench", "--no-progress", "--out", str(tmp_path / "afile" / "sub")]) == 2
     assert "cannot be created" in capsys.readouterr().err

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 from indicial import theodorsen_derivatives
-from indicial.bridges import (
+from indicial.cases.bridges import (
     MODE_CONVENTIONS,
     BridgeCase,
     BridgeCaseError,
@@ -30,9 +30,9 @@ from indicial.bridges import (
     read_polimi_derivatives,
     shipped_bridge_cases,
 )
-from indicial.derivatives import ALL_NAMES
-from indicial.section import Section
-from indicial.structure import ModalStructure, Section3
+from indicial.aero.derivatives import ALL_NAMES
+from indicial.structure.section import Section
+from indicial.structure.modal import ModalStructure, Section3
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -81,7 +81,7 @@ def test_the_five_cases_ship():
 def test_bridge_cases_are_shipped_cases_too():
     """`indicial flutter iabse-2a` reads them through the case reader: one list of
     shipped cases, the paper's five decks and these five."""
-    from indicial.cases import read_case, shipped_cases
+    from indicial.cases.sections import read_case, shipped_cases
 
     assert set(NAMES) <= set(shipped_cases())
     case = read_case("iabse-1.1c")
@@ -152,7 +152,7 @@ def test_flat_plate_default_is_the_benchmarks_without_pitch_inertia():
 def test_flat_plate_in_the_source_convention_is_theta_nose_down():
     # the source's flat plate (wawi.wind.flatplate_ads) H3 = 2 pi (F v - G/4) v and
     # A1 = -pi/2 F v are minus Theodorsen's H3*, A1*: its theta is nose-down (s = -1)
-    from indicial.functions import theodorsen
+    from indicial.aero.functions import theodorsen
 
     U_red = np.array([3.0, 12.0])
     v = U_red / (2 * np.pi)
@@ -482,7 +482,7 @@ def test_stiffness_that_does_not_give_the_frequency(tmp_path):
 def test_other_bad_input_is_one_line():
     with pytest.raises(BridgeCaseError, match="shipped bridge case: flutterbridge-1"):
         read_bridge_case("no-such-bridge")
-    from indicial.cases import shipped_cases
+    from indicial.cases.sections import shipped_cases
 
     with pytest.raises(BridgeCaseError, match=r"has no \[bridge\] table"):
         read_bridge_case(shipped_cases()["streamlined"])
@@ -525,7 +525,7 @@ def test_unknown_key_is_named(tmp_path):
 
 
 def test_parse_from_text_resolves_files_next_to_the_path():
-    from indicial.bridges import parse_bridge_case
+    from indicial.cases.bridges import parse_bridge_case
 
     path = shipped_bridge_cases()["iabse-2a"]
     case = parse_bridge_case(path.read_text(encoding="utf-8"), path, theta="nose-up")

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from indicial import Section, kuessner, simulate, thin_airfoil
-from indicial.buffeting import (
+from indicial.wind.buffeting import (
     Buffeting,
     StaticCoefficients,
     davenport_admittance,
@@ -31,8 +31,8 @@ from indicial.buffeting import (
     sears,
     white_noise_response,
 )
-from indicial.structure import ModalStructure
-from indicial.turbulence import Turbulence, synthesize
+from indicial.structure.modal import ModalStructure
+from indicial.wind.turbulence import Turbulence, synthesize
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "iabse-tg31"
 
@@ -181,7 +181,7 @@ def test_section_covariance_equals_spectral_within_1_percent(admittance):
 
 
 def test_frequency_response_from_derivatives_equals_the_models_own():
-    from indicial.buffeting import derivative_frequency_response
+    from indicial.wind.buffeting import derivative_frequency_response
 
     # a load model's own derivatives, tabulated densely: the p-k impedance built from them
     # is the state-space model's frequency response (interpolation error only)
@@ -206,7 +206,7 @@ def test_frequency_response_from_derivatives_equals_the_models_own():
 
 
 def test_section_3dof_with_u_and_w_covariance_equals_spectral():
-    from indicial.structure import Section3
+    from indicial.structure.modal import Section3
 
     # IABSE TG3.1 step 1.1c structure and static coefficients (section-models.json), with
     # a quasi-steady self-excited model (no memory) and Davenport's admittance
@@ -266,7 +266,7 @@ def test_bridge_covariance_and_spectral_agree_within_the_reported_errors():
 
 
 def test_coherence_model_matches_the_exponential_coherence_and_says_when_it_cannot():
-    from indicial.turbulence import coherent_products
+    from indicial.wind.turbulence import coherent_products
 
     st = _two_mode_bridge()
     buf = Buffeting(st, None, 1.22, FLAT, Turbulence(0.1, 0.05, 200.0, 20.0))
@@ -298,7 +298,7 @@ def test_coherence_model_matches_the_exponential_coherence_and_says_when_it_cann
 
 
 def test_iabse_2a_covariance_equals_spectral_within_1_percent():
-    from indicial.buffeting import read_buffeting_case
+    from indicial.wind.buffeting import read_buffeting_case
 
     buf = read_buffeting_case("iabse-2a").buffeting
     U, nodes = 45.0, [0.0, -406.0]
@@ -382,7 +382,7 @@ def test_iabse_section_inputs_match_the_benchmark_file():
 def test_cli_buffeting_writes_rms_per_method_and_speed(tmp_path, capsys):
     import json
 
-    from indicial.cli import main
+    from indicial.cli.entry import main
 
     out = tmp_path / "buf"
     status = main(["buffeting", "iabse-1.1a", "--U", "15", "30", "--method",
@@ -406,8 +406,8 @@ def test_cli_buffeting_writes_rms_per_method_and_speed(tmp_path, capsys):
 def test_cli_buffeting_spectral_with_the_derivatives_themselves(tmp_path):
     import json
 
-    from indicial.buffeting import read_buffeting_case
-    from indicial.cli import main
+    from indicial.wind.buffeting import read_buffeting_case
+    from indicial.cli.entry import main
 
     out = tmp_path / "buf"
     assert main(["buffeting", "iabse-1.1c", "--U", "45", "--method", "spectral",
@@ -436,7 +436,7 @@ IABSE_11A_PSD = {
 
 @pytest.mark.parametrize("U", sorted(IABSE_11A_PSD))
 def test_iabse_11a_response_spectra_match_the_published_ones(U):
-    from indicial.buffeting import read_buffeting_case
+    from indicial.wind.buffeting import read_buffeting_case
 
     buf = read_buffeting_case("iabse-1.1a").buffeting  # shipped case, benchmark turbulence
     f = np.array(IABSE_11A_F)

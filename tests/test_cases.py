@@ -1,6 +1,6 @@
 """Case files: the shipped decks are the paper's, writing reads back, errors are one clear line.
 
-The shipped numbers are checked against ``indicial.presets`` (typed in from Costa & Borri
+The shipped numbers are checked against ``indicial.cases.presets`` (typed in from Costa & Borri
 2006, Tables 1-3 and 5-9, doi:10.1016/j.jweia.2006.06.004) - two independent transcriptions
 of the same tables.
 """
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from indicial import IndicialFunction, LoadModel, LoadTerm, Section, presets
-from indicial.cases import CaseError, case_toml, parse_case, read_case, shipped_cases
+from indicial.cases.sections import CaseError, case_toml, parse_case, read_case, shipped_cases
 
 SECTION = """
 rho = 1.25
@@ -113,7 +113,7 @@ def test_round_trip_general_load_model():
 
 
 def test_derivatives_file(tmp_path):
-    from indicial.io import write_flutter_derivatives
+    from indicial.cases.derivative_csv import write_flutter_derivatives
 
     fd = presets.STREAMLINED_MODEL.derivatives(np.linspace(1.0, 12.0, 12))
     fd = type(fd).from_array(fd.U_red, fd.as_array(), source="test")
@@ -179,7 +179,7 @@ _SECTION = SECTION + "a = {a}\n"  # the same section with its elastic axis
 def test_thin_airfoil_model_is_theodorsens_about_the_sections_axis():
     """[model] type = "thin_airfoil" was refused; it is indicial.thin_airfoil(a=section.a)."""
     from indicial import thin_airfoil
-    from indicial.cases import parse_case
+    from indicial.cases.sections import parse_case
 
     case = parse_case(_SECTION.format(a=-0.2) + '[model]\ntype = "thin_airfoil"\n')
     ref = thin_airfoil(a=-0.2)
@@ -197,7 +197,7 @@ def test_thin_airfoil_model_is_theodorsens_about_the_sections_axis():
     ("function = [[0.5]]", r"key 'model.function' entry 0 must be a pair"),
 ])
 def test_thin_airfoil_bad_keys_are_one_line(extra, match):
-    from indicial.cases import CaseError, parse_case
+    from indicial.cases.sections import CaseError, parse_case
 
     with pytest.raises(CaseError, match=match):
         parse_case(_SECTION.format(a=0.0) + f'[model]\ntype = "thin_airfoil"\n{extra}\n')
@@ -205,7 +205,7 @@ def test_thin_airfoil_bad_keys_are_one_line(extra, match):
 
 def test_case_rho_outside_air_warns_naming_the_file_key():
     from indicial import PlausibilityWarning
-    from indicial.cases import parse_case
+    from indicial.cases.sections import parse_case
 
     with pytest.warns(PlausibilityWarning, match=r"deck.toml: key 'rho' = 1250 kg/m\^3 is "
                                                  r"outside the plausible range"):
@@ -213,7 +213,7 @@ def test_case_rho_outside_air_warns_naming_the_file_key():
 
 
 def test_keep_every_is_a_simulate_key():
-    from indicial.cases import CaseError, parse_case
+    from indicial.cases.sections import CaseError, parse_case
 
     case = parse_case(_SECTION.format(a=0.0) + "[simulate]\nkeep_every = 10\n")
     assert case.simulate["keep_every"] == 10

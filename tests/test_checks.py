@@ -1,4 +1,4 @@
-"""Validation shared by the public API (indicial._checks): nothing is silently altered.
+"""Validation shared by the public API (indicial._support.checks): nothing is silently altered.
 
 No external reference: these tests state the project's
 rule "bad input raises ValueError naming the parameter, the value and what is valid".
@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from indicial import FlutterDerivatives, _checks, presets, simulate
+from indicial import FlutterDerivatives, presets, simulate
+from indicial._support import checks as _checks
 
 
 @pytest.mark.parametrize(

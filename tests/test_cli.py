@@ -60,7 +60,7 @@ def test_flutter_both_methods_json(tmp_path):
 
 
 def test_simulate_recursive_and_history(tmp_path):
-    from indicial.response import simulate
+    from indicial.analysis.response import simulate
 
     runs = {}
     for method in ("recursive", "history"):
@@ -86,7 +86,7 @@ def test_simulate_recursive_and_history(tmp_path):
 
 
 def test_fit_writes_a_case_file_that_flutter_reads(tmp_path):
-    from indicial.io import write_flutter_derivatives
+    from indicial.cases.derivative_csv import write_flutter_derivatives
 
     fd = presets.BLUFF_MODEL_2.derivatives(np.linspace(2.0, 12.0, 12))
     fd = type(fd).from_array(fd.U_red, fd.as_array(), source="Tables 8-9 model derivatives")
@@ -99,7 +99,7 @@ def test_fit_writes_a_case_file_that_flutter_reads(tmp_path):
     (fit,) = data["fits"]
     assert fit["max_residual"] < 1e-6
     assert fit["onset"]["U"] == pytest.approx(7.20, rel=0.01)  # Table 10 (d)
-    from indicial.cases import read_case
+    from indicial.cases.sections import read_case
 
     case = read_case(fit["case_file"])
     assert case.section == presets.BLUFF_SECTION
@@ -172,7 +172,7 @@ def test_usage_errors_are_one_line_with_status_2(tmp_path):
 
 def test_parser_errors_in_process(capsys):
     """The same for a missing CASE and a bad choice, without a subprocess."""
-    from indicial.cli import main
+    from indicial.cli.entry import main
 
     for argv, expected in ((["simulate"], "the following arguments are required: CASE"),
                            (["simulate", "x", "--method", "rk4"], "invalid choice: 'rk4'")):
@@ -186,8 +186,8 @@ def test_parser_errors_in_process(capsys):
 def test_simulate_too_short_fails_before_running_and_names_the_source(tmp_path, capsys):
     """t_end below 7 dt (8 samples, a PSD's minimum) is refused before any work or any
     --out folder, naming the option, or the case file's key, and the limit."""
-    from indicial.cases import shipped_cases
-    from indicial.cli import main
+    from indicial.cases.sections import shipped_cases
+    from indicial.cli.entry import main
 
     text = shipped_cases()["streamlined"].read_text()
     assert "t_end = 4.0 " in text
@@ -211,8 +211,8 @@ def test_overdamped_poles_are_not_listed_as_modes():
     """Two-group bluff model (Tables 8-9) at U = 7.2 m/s: A(U) has a complex pair at
     0.120 Hz with damping ratio 0.9998 (an aerodynamic lag, not a vibration); simulate
     lists (and marks on its PSD) only the heave and torsion modes near 3.96 and 7.37 Hz."""
-    from indicial.commands import eigen_frequencies, eigen_modes
-    from indicial.statespace import assemble
+    from indicial.cli.commands import eigen_frequencies, eigen_modes
+    from indicial.analysis.statespace import assemble
 
     s, m = presets.BLUFF_SECTION, presets.BLUFF_MODEL_2
     lam = np.linalg.eigvals(assemble(s, m, presets.RHO).A(7.2))
@@ -229,8 +229,8 @@ def test_simulate_psd_peaks_state_their_resolution(tmp_path, capsys):
     """Streamlined model at U = 11.69 m/s (paper Fig. 4; modes 6.02 and 7.77 Hz, model.md).
     4 s at 1 ms: Welch segments of 1024 samples, resolution 1/1.024 s = 0.977 Hz, and
     the peaks are printed to 0.1 Hz. 7 ms cannot resolve a 6 Hz mode: no peak is claimed."""
-    from indicial.cli import main
-    from indicial.commands import _rounded
+    from indicial.cli.entry import main
+    from indicial.cli.commands import _rounded
 
     assert main(["simulate", "streamlined", "--json", "--out", str(tmp_path / "a")]) == 0
     data = json.loads(capsys.readouterr().out)
@@ -250,7 +250,7 @@ def test_simulate_psd_peaks_state_their_resolution(tmp_path, capsys):
 def test_flutter_summary_names_the_search_range_and_no_empty_description(tmp_path, capsys):
     """A case without a description is named alone (not "name: "), and each method's line
     gives the wind speeds it searched (p-k on data is limited to the data's U_red)."""
-    from indicial.cli import main
+    from indicial.cli.entry import main
 
     path = tmp_path / "plain.toml"
     path.write_text(
@@ -268,9 +268,9 @@ def test_flutter_summary_names_the_search_range_and_no_empty_description(tmp_pat
 def test_fit_png_is_titled_with_the_data_file_and_convention(tmp_path, monkeypatch, capsys):
     """fit.png names the data file, its source (with the convention it was converted
     from) and the convention it is drawn in."""
-    from indicial import _files
-    from indicial.cli import main
-    from indicial.io import write_flutter_derivatives
+    from indicial._support import files as _files
+    from indicial.cli.entry import main
+    from indicial.cases.derivative_csv import write_flutter_derivatives
 
     fd = presets.BLUFF_MODEL_1.derivatives(np.linspace(2.0, 12.0, 8))
     fd = type(fd).from_array(fd.U_red, fd.as_array(), source="Tables 6-7 model")
@@ -290,7 +290,7 @@ def test_fit_png_is_titled_with_the_data_file_and_convention(tmp_path, monkeypat
 
 def test_reproduce_table_shows_a_missing_difference_as_a_dash():
     """Rows the paper measured (Table 4 d, 15.54 m/s) have no difference: "-", not "-%"."""
-    from indicial.reproduce import ReproducedRow, format_table
+    from indicial.cli.reproduce import ReproducedRow, format_table
 
     rows = [ReproducedRow(4, "d", "Wind tunnel tests", 15.54, 7.37, 5.62, None, None, None,
                           None, None, "measurement"),
@@ -306,8 +306,8 @@ def test_reproduce_table_shows_a_missing_difference_as_a_dash():
 def test_fit_summary_flags_a_model_the_data_do_not_identify(tmp_path, capsys):
     """Three groups per function fitted to the one-group model's derivatives: the
     extra groups are not determined by the data, and the summary and JSON say so."""
-    from indicial.cli import main
-    from indicial.io import write_flutter_derivatives
+    from indicial.cli.entry import main
+    from indicial.cases.derivative_csv import write_flutter_derivatives
 
     fd = presets.BLUFF_MODEL_1.derivatives(np.linspace(2.0, 12.0, 10))
     fd = type(fd).from_array(fd.U_red, fd.as_array(), source="Tables 6-7 model")
@@ -342,7 +342,7 @@ def test_fit_summary_flags_a_model_the_data_do_not_identify(tmp_path, capsys):
 ])
 def test_oversized_runs_end_in_one_line(argv, expected, tmp_path, capsys):
     """Issue 13: `simulate --t-end 1e5` and `flutter --n-grid 3e8` ended in tracebacks."""
-    from indicial.cli import main
+    from indicial.cli.entry import main
 
     t0 = __import__("time").perf_counter()
     try:
@@ -357,7 +357,7 @@ def test_oversized_runs_end_in_one_line(argv, expected, tmp_path, capsys):
 
 
 def test_keep_every_fits_a_long_run(tmp_path, capsys):
-    from indicial.cli import main
+    from indicial.cli.entry import main
 
     assert main(["simulate", "streamlined", "--t-end", "40", "--keep-every", "10", "--json",
                  "--out", str(tmp_path / "o")]) == 0
@@ -369,7 +369,7 @@ def _main_showing_warnings(argv, capsys):
     """main() in this process with warnings shown (pytest's filter makes them errors)."""
     import warnings
 
-    from indicial.cli import main
+    from indicial.cli.entry import main
 
     with warnings.catch_warnings():
         warnings.simplefilter("default")
@@ -400,7 +400,7 @@ def test_x0_option_and_a_warning_for_a_run_at_rest(tmp_path, capsys):
 @pytest.mark.parametrize("name", ["streamlined-flat-plate", "bluff-flat-plate"])
 def test_flat_plate_cases_simulate(name, tmp_path, capsys):
     """Issue 13 item 10: `indicial simulate streamlined-flat-plate` failed."""
-    from indicial.cli import main
+    from indicial.cli.entry import main
 
     assert main(["simulate", name, "--json", "--out", str(tmp_path / "o")]) == 0
     data = json.loads(capsys.readouterr().out)
@@ -419,8 +419,8 @@ def test_implausible_rho_warns_once_in_one_line(tmp_path, capsys):
 
 def test_an_overflow_is_one_line(monkeypatch, capsys):
     """A value like f_torsion = 1e200 overflowed with a traceback (issue 13 item 5)."""
-    from indicial import commands
-    from indicial.cli import main
+    from indicial.cli import commands
+    from indicial.cli.entry import main
 
     def overflow(args):
         return 1e200 ** 2
@@ -435,8 +435,8 @@ def test_an_overflow_is_one_line(monkeypatch, capsys):
 def test_a_response_that_is_not_finite_is_not_written(tmp_path):
     from types import SimpleNamespace
 
-    from indicial.cli import UserError
-    from indicial.commands import _check_finite
+    from indicial.cli.entry import UserError
+    from indicial.cli.commands import _check_finite
 
     t = np.arange(5) * 0.1
     r = SimpleNamespace(t=t, y=np.array([0, 1, np.inf, np.nan, 0]), alpha=np.zeros(5))

@@ -1,5 +1,5 @@
 """``indicial flutter`` on the bridge cases (issue 9 item 5), in-process through
-``indicial.cli.main``. Numbers: the IABSE TG3.1 published onsets (see test_iabse.py)."""
+``indicial.cli.entry.main``. Numbers: the IABSE TG3.1 published onsets (see test_iabse.py)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 
-from indicial.cli import main
+from indicial.cli.entry import main
 
 
 def _run(capsys, *argv):

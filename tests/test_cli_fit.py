@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from indicial import presets, write_flutter_derivatives
-from indicial.cli import main
+from indicial.cli.entry import main
 
 
 def test_fit_for_a_section_recommends_two_groups(tmp_path, capsys):

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from indicial import FlutterDerivatives, flat_plate_derivatives, presets
-from indicial.conventions import (
+from indicial.aero.conventions import (
     CONVENTIONS,
     from_scanlan,
     quasi_steady_slopes,

@@ -10,8 +10,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from indicial import presets, response
-from indicial.response import (
+from indicial import presets
+from indicial.analysis import response
+from indicial.analysis.response import (
     DenseFallbackWarning,
     _recur,
     discretise,
@@ -21,7 +22,7 @@ from indicial.response import (
     stream,
     concatenate,
 )
-from indicial.structure import ModalStructure
+from indicial.structure.modal import ModalStructure
 
 RHO = 1.25
 
@@ -178,7 +179,8 @@ def test_subnormal_tails_are_flushed_to_zero(modal):
 
 @pytest.mark.parametrize("track", [True, False])
 def test_continued_onset_equals_the_dense_sweep(bridge_case, monkeypatch, track):
-    from indicial import _continuation, flutter_onset
+    from indicial import flutter_onset
+    from indicial.analysis import continuation as _continuation
 
     st, _ = bridge_case
     calls = []
@@ -201,8 +203,8 @@ def test_continued_onset_equals_the_dense_sweep(bridge_case, monkeypatch, track)
 
 
 def test_structured_eigenproblem_has_the_dense_eigenvalues(bridge_case):
-    from indicial._continuation import Structured
-    from indicial.statespace import assemble
+    from indicial.analysis.continuation import Structured
+    from indicial.analysis.statespace import assemble
 
     st, _ = bridge_case
     asm = assemble(st, presets.STREAMLINED_MODEL, RHO)
@@ -218,7 +220,8 @@ def test_structured_eigenproblem_has_the_dense_eigenvalues(bridge_case):
 
 
 def test_a_failed_continuation_falls_back_to_the_dense_sweep(bridge_case, monkeypatch):
-    from indicial import _continuation, flutter_onset
+    from indicial import flutter_onset
+    from indicial.analysis import continuation as _continuation
 
     st, _ = bridge_case
     monkeypatch.setattr(_continuation, "onset", lambda *a: None)

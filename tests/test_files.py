@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from indicial import _files
+from indicial._support import files as _files
 
 
 def test_write_text_replaces_whole(tmp_path):
@@ -49,7 +49,7 @@ def test_json_is_strict_nan_and_inf_become_null(tmp_path, capsys):
     """RFC 8259 JSON has no NaN/Infinity; undefined values (a fit's standard error) are null."""
     import argparse
 
-    from indicial.commands import _emit
+    from indicial.cli.commands import _emit
 
     data = {"se": float("nan"), "U": np.float64(np.inf), "a": np.array([1.0, -np.inf]),
             "ok": 2.5, "n": np.int64(3)}

@@ -262,7 +262,7 @@ def test_pk_takes_the_branch_that_crosses_first_within_a_grid_step():
     branch is listed first (issue 11: heave reported at 87.18 m/s where torsion crossed
     at 87.08 m/s). Uncoupled negative damping: heave alone at 17.18 m/s, torsion alone
     at 26.09 * 0.002 / 0.0031 = 16.83 m/s (its aerodynamic damping is linear in A2*)."""
-    from indicial.derivatives import ExactDerivatives
+    from indicial.aero.derivatives import ExactDerivatives
 
     def derivatives(ch, ct):
         def f(U_red):

@@ -20,10 +20,10 @@ from indicial import (
     simulate,
     thin_airfoil,
 )
-from indicial.history import simulate_history
-from indicial.postprocess import decay_rate, dominant_frequencies, psd
-from indicial.statespace import assemble
-from indicial.structure import ModalStructure, Section3
+from indicial.analysis.history import simulate_history
+from indicial.analysis.postprocess import decay_rate, dominant_frequencies, psd
+from indicial.analysis.statespace import assemble
+from indicial.structure.modal import ModalStructure, Section3
 
 from .conftest import COUPLED, general_model
 

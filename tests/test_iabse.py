@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 from indicial import eigen_flutter, flutter_onset
-from indicial.bridges import read_bridge_case
-from indicial.rational import fit_rational
+from indicial.cases.bridges import read_bridge_case
+from indicial.identify.rational import fit_rational
 
 
 @pytest.fixture(scope="module")

@@ -12,8 +12,8 @@ from __future__ import annotations
 import pytest
 
 from indicial import Section, eigen_flutter
-from indicial.conventions import to_scanlan
-from indicial.identify import compare_groups, fit_indicial
+from indicial.aero.conventions import to_scanlan
+from indicial.identify.core import compare_groups, fit_indicial
 
 from .conftest import ntnu_series
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from indicial import FlutterDerivatives, presets
-from indicial.io import read_flutter_derivatives, write_flutter_derivatives
+from indicial.cases.derivative_csv import read_flutter_derivatives, write_flutter_derivatives
 
 GOOD_HEADER = (
     "# indicial flutter derivatives, format 1\n"

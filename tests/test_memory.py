@@ -1,4 +1,4 @@
-"""Memory estimated before a run (indicial._memory; issue 13 item 9).
+"""Memory estimated before a run (indicial._support.memory; issue 13 item 9).
 
 The reproducers: ``simulate(..., t_end=1e5, dt=1e-3, method="history")`` reached
 7.5 GB in 58 s before the O(n^2) loop that would never end; ``recursive`` accepted
@@ -15,8 +15,9 @@ import tracemalloc
 
 import pytest
 
-from indicial import _memory, presets, simulate
-from indicial.history import simulate_history
+from indicial import presets, simulate
+from indicial._support import memory as _memory
+from indicial.analysis.history import simulate_history
 
 S, M, RHO = presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL, presets.RHO
 

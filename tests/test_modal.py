@@ -20,9 +20,9 @@ from indicial import (
     simulate,
     state_space,
 )
-from indicial.loads import FORCES, INPUTS
-from indicial.statespace import assemble
-from indicial.structure import ModalStructure, Section3, as_structure, span_weights
+from indicial.aero.loads import FORCES, INPUTS
+from indicial.analysis.statespace import assemble
+from indicial.structure.modal import ModalStructure, Section3, as_structure, span_weights
 
 RHO = 1.25
 
@@ -348,7 +348,7 @@ def test_derivatives_that_cover_no_wind_speed_of_every_branch():
 def test_whole_sweep_and_stepwise_tracking_agree():
     """The tracking of the whole sweep at once (small systems) and one step at a time
     (large ones) follow the same branches."""
-    import indicial.flutter as F
+    import indicial.analysis.flutter as F
     from indicial import thin_airfoil
 
     rng = np.random.default_rng(5)

@@ -33,7 +33,7 @@ def onset():
 
 def test_import_does_not_import_matplotlib():
     code = ("import sys, indicial; indicial.Section; indicial.flutter_onset; "
-            "import indicial.cases, indicial.commands, indicial.figures; "
+            "import indicial.cases.sections, indicial.cli.commands, indicial.cli.figures; "
             "print('matplotlib' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
@@ -98,7 +98,7 @@ def test_plot_indicial_functions_with_wagner():
 
 
 def test_plot_response_and_psd():
-    from indicial.response import simulate
+    from indicial.analysis.response import simulate
 
     r = simulate(presets.BLUFF_SECTION, presets.BLUFF_MODEL_2, 5.0, presets.RHO, 1.0, 2e-3,
                  x0=(0.0, 0.01, 0.0, 0.0))

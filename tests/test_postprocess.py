@@ -12,14 +12,14 @@ import numpy as np
 import pytest
 
 from indicial import flutter_onset, presets, simulate
-from indicial.postprocess import (
+from indicial.analysis.postprocess import (
     Spectrum,
     decay_rate,
     dominant_frequencies,
     psd,
     time_domain_onset,
 )
-from indicial.statespace import assemble
+from indicial.analysis.statespace import assemble
 
 RHO = presets.RHO
 
@@ -159,7 +159,7 @@ def test_bad_input(call, match):
 def test_time_domain_onset_refuses_U_with_what_to_do():
     """Issue 13 item 14: U=... failed with "simulate() got multiple values for argument"."""
     from indicial import presets
-    from indicial.postprocess import time_domain_onset
+    from indicial.analysis.postprocess import time_domain_onset
 
     s, m = presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL
     with pytest.raises(ValueError, match=r"sweeps the wind speed, so U = 12.0 cannot be given: "
@@ -172,7 +172,7 @@ def test_time_domain_onset_refuses_U_with_what_to_do():
 def test_time_domain_onset_points_flutter_derivatives_to_eigen_flutter():
     """Issue 13 item 15: flutter derivatives where a load model is needed."""
     from indicial import flat_plate_derivatives, presets
-    from indicial.postprocess import time_domain_onset
+    from indicial.analysis.postprocess import time_domain_onset
 
     fd = flat_plate_derivatives(np.linspace(1.0, 20.0, 20))
     with pytest.raises(ValueError, match=r"got FlutterDerivatives: use eigen_flutter\(.*"
@@ -182,8 +182,9 @@ def test_time_domain_onset_points_flutter_derivatives_to_eigen_flutter():
 
 def test_results_print_in_one_line():
     """Issue 13 item 13: print(FlutterResult) dumped over 100 lines of arrays."""
-    from indicial import _repr, flutter_onset, presets, simulate
-    from indicial.postprocess import OnsetResult
+    from indicial import flutter_onset, presets, simulate
+    from indicial._support import reprs as _repr
+    from indicial.analysis.postprocess import OnsetResult
 
     s, m = presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL
     text = _repr.flutter_result(flutter_onset(s, m, 1.25))

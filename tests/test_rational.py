@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from indicial import IndicialFunction, LoadModel, LoadTerm, thin_airfoil
-from indicial.rational import fit_rational
+from indicial.identify.rational import fit_rational
 
 
 def _rational_model(rng, rates):

@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 from scipy.linalg import expm
 
 from indicial import presets, simulate
-from indicial.response import (
+from indicial.analysis.response import (
     Response,
     concatenate,
     discretise,
@@ -31,7 +31,7 @@ from indicial.response import (
     stream,
     time_grid,
 )
-from indicial.statespace import assemble
+from indicial.analysis.statespace import assemble
 
 from .conftest import COUPLED, general_model
 

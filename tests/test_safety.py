@@ -20,8 +20,8 @@ from pathlib import Path
 
 import pytest
 
-from indicial import _files
-from indicial.cli import main
+from indicial._support import files as _files
+from indicial.cli.entry import main
 
 _SCRIPT = Path(sys.executable).with_name("indicial")
 COMMAND = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "indicial.cli"]
@@ -65,7 +65,7 @@ def test_a_batch_that_fails_writes_nothing(tmp_path):
 
 def test_sigterm_during_a_commit_waits_for_the_commit(tmp_path):
     """SIGTERM arriving while files are put in place is held until all are in place."""
-    from indicial.cli import _signals_as_interrupts
+    from indicial.cli.entry import _signals_as_interrupts
 
     batch = _files.Batch()
     for n in range(5):
@@ -131,7 +131,7 @@ def test_force_removes_files_of_the_replaced_result(tmp_path, monkeypatch, capsy
     import numpy as np
 
     from indicial import presets
-    from indicial.io import write_flutter_derivatives
+    from indicial.cases.derivative_csv import write_flutter_derivatives
 
     monkeypatch.chdir(tmp_path)
     fd = presets.BLUFF_MODEL_1.derivatives(np.linspace(2.0, 12.0, 8))
@@ -221,7 +221,7 @@ def test_an_interrupt_swallowed_by_a_finaliser_still_stops_the_run():
     command line raises the signal again so that the run stops, quietly."""
     import gc
 
-    from indicial.cli import _signals_as_interrupts
+    from indicial.cli.entry import _signals_as_interrupts
 
     class Finaliser:
         def __del__(self):

@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from indicial import IndicialModel, Section, presets, state_space
-from indicial.statespace import assemble
+from indicial.analysis.statespace import assemble
 
 from .conftest import RHO
 

@@ -7,9 +7,10 @@ import json
 
 import pytest
 
-from indicial import cli, studies
-from indicial.cases import read_case
-from indicial.commands import _result_dict, flutter_case
+from indicial import studies
+from indicial import cli
+from indicial.cases.sections import read_case
+from indicial.cli.commands import _result_dict, flutter_case
 
 
 def square(sample):

@@ -7,7 +7,8 @@ import threading
 import numpy as np
 import pytest
 
-from indicial import _threads, presets, simulate
+from indicial import presets, simulate
+from indicial._support import threads as _threads
 
 
 def pools():

@@ -19,8 +19,8 @@ import pytest
 from scipy.integrate import quad
 from scipy.signal import csd, welch
 
-from indicial.buffeting import davenport_admittance
-from indicial.turbulence import (
+from indicial.wind.buffeting import davenport_admittance
+from indicial.wind.turbulence import (
     SPECTRA,
     Turbulence,
     coherence,

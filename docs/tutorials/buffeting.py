@@ -36,8 +36,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 
 import indicial
-from indicial.turbulence import fit_filter, reduced_spectrum
-from indicial.buffeting import davenport_admittance
+from indicial.wind.turbulence import fit_filter, reduced_spectrum
+from indicial.wind.buffeting import davenport_admittance
 
 QUICK = os.environ.get("INDICIAL_TUTORIAL_QUICK") == "1"
 OUT = Path(os.environ.get("INDICIAL_TUTORIAL_OUT", "tutorial-output")) / "buffeting"

@@ -14,7 +14,7 @@
 # International 30(3), 2020) compares bridge-aerodynamics codes on one Great-Belt-like
 # suspension bridge: B = 31 m, a 1624 m main span, 12 dry modes, measured derivatives
 # of the "BB3" deck. The package ships its inputs as the case ``iabse-2a`` (read its
-# header: `indicial.bridges` documents every convention decision). This tutorial goes
+# header: `indicial.cases.bridges` documents every convention decision). This tutorial goes
 # from the case file to the flutter speed, the in-wind damping of the torsional mode,
 # and which modes take part in flutter, two ways:
 #
@@ -35,10 +35,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import indicial
-from indicial.bridges import read_bridge_case
+from indicial.cases.bridges import read_bridge_case
 from indicial.plotting import plot_mode_shape
-from indicial.rational import fit_rational
-from indicial.statespace import assemble
+from indicial.identify.rational import fit_rational
+from indicial.analysis.statespace import assemble
 
 QUICK = os.environ.get("INDICIAL_TUTORIAL_QUICK") == "1"
 OUT = Path(os.environ.get("INDICIAL_TUTORIAL_OUT", "tutorial-output")) / "full-bridge"

@@ -34,7 +34,7 @@ import numpy as np
 import indicial
 from indicial import plotting
 from indicial import presets
-from indicial.conventions import quasi_steady_slopes, to_scanlan
+from indicial.aero.conventions import quasi_steady_slopes, to_scanlan
 
 QUICK = os.environ.get("INDICIAL_TUTORIAL_QUICK") == "1"
 OUT = Path(os.environ.get("INDICIAL_TUTORIAL_OUT", "tutorial-output")) / "identification"

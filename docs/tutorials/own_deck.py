@@ -87,7 +87,7 @@ print(case.section)
 # ## The command line on it
 #
 # ``indicial flutter box-girder.toml --method both`` in a shell; here through
-# ``indicial.cli.main``, which takes the same arguments. ``--json`` gives a document a
+# ``indicial.cli.entry.main``, which takes the same arguments. ``--json`` gives a document a
 # script can read.
 
 # %%

@@ -20,7 +20,7 @@
 # 1. redraws the paper's Fig. 4 (B/D = 12.5 released at 11.69 m/s) with both solvers,
 # 2. shows that they converge to each other as dt shrinks (first order: the
 #    rectangular rule), and
-# 3. measures both (``indicial.bench.benchmark``, the engine of ``indicial bench``).
+# 3. measures both (``indicial.cli.bench.benchmark``, the engine of ``indicial bench``).
 #
 # ``INDICIAL_TUTORIAL_QUICK=1`` makes it short (the test suite does).
 
@@ -34,7 +34,7 @@ import numpy as np
 import indicial
 from indicial import plotting
 from indicial import presets
-from indicial.postprocess import dominant_frequencies, psd
+from indicial.analysis.postprocess import dominant_frequencies, psd
 
 QUICK = os.environ.get("INDICIAL_TUTORIAL_QUICK") == "1"
 OUT = Path(os.environ.get("INDICIAL_TUTORIAL_OUT", "tutorial-output")) / "time-domain"
@@ -89,11 +89,11 @@ assert np.all((ratios > 1.6) & (ratios < 2.5))  # first order
 # ## The benchmark figure
 #
 # Wall time against the number of steps, and the convergence of the history solver
-# (RK4 and Newmark), from ``indicial.bench.benchmark`` - the same measurement as
+# (RK4 and Newmark), from ``indicial.cli.bench.benchmark`` - the same measurement as
 # ``indicial bench`` on the command line, at small sizes here.
 
 # %%
-from indicial.bench import benchmark
+from indicial.cli.bench import benchmark
 
 lengths = (300, 1000, 3000) if QUICK else (1000, 3000, 10000, 30000)
 result = benchmark(lengths=lengths, repeat=1 if QUICK else 3, peer_steps=1000,

@@ -1,0 +1,37 @@
+"""Aerodynamics: what the wind does to a deck section, independent of any structure.
+
+* :mod:`~indicial.aero.functions`: indicial functions ``Phi(s) = a0 - sum a_i exp(-b_i s)``
+  (Wagner, Kuessner, Theodorsen's function);
+* :mod:`~indicial.aero.derivatives`: flutter derivatives, tabulated or exact;
+* :mod:`~indicial.aero.conventions`: Scanlan's and the library's conventions, quasi-steady slopes;
+* :mod:`~indicial.aero.loads`: time-domain load models (indicial and general);
+* :mod:`~indicial.aero.thin_airfoil`: the thin-airfoil and Lin formulations.
+"""
+
+from .._support.lazy import exports
+
+_NAMES = {
+    "IndicialFunction": "functions",
+    "wagner": "functions",
+    "kuessner": "functions",
+    "theodorsen": "functions",
+    "FlutterDerivatives": "derivatives",
+    "ExactDerivatives": "derivatives",
+    "theodorsen_derivatives": "derivatives",
+    "flat_plate_derivatives": "derivatives",
+    "to_scanlan": "conventions",
+    "from_scanlan": "conventions",
+    "QuasiSteadySlopes": "conventions",
+    "quasi_steady_slopes": "conventions",
+    "smooth_polynomial": "conventions",
+    "LoadTerm": "loads",
+    "LoadModel": "loads",
+    "IndicialModel": "loads",
+    "IndicialModel3": "loads",
+    "as_load_model": "loads",
+    "thin_airfoil": "thin_airfoil",
+    "lin_model": "thin_airfoil",
+}
+
+__all__ = sorted(_NAMES)
+__getattr__, __dir__ = exports(__name__, _NAMES)

@@ -1,0 +1,273 @@
+"""The structure and its aerodynamic states as one linear time-invariant system.
+
+Each exponential group ``(a_i, b_i)`` of each indicial function is a first-order lag
+
+.. math:: \\frac{dz}{ds} = u - b_i z \\quad\\Longleftrightarrow\\quad
+          \\frac{dz}{dt} = \\frac{U}{b} (u - b_i z), \\qquad z(0) = 0,
+
+so that ``int_0^s Phi(s - sigma) du(sigma) = (a0 - sum a_i) u + sum a_i b_i z_i``
+exactly. On a structure in generalised coordinates ``q`` (:mod:`indicial.structure.modal`)
+with one section load model along the deck, the lag state of every strip is a
+combination of per-coordinate lag states: for each distinct decay rate ``beta`` one
+``z_j`` per coordinate ``j`` driven by ``q_j'/U`` (the velocity inputs ``y'/U``,
+``p'/U``, ``b alpha'/U``) and one driven by ``q_j`` (the input ``alpha``); states whose
+generalised-force column is zero are dropped. The state is
+``x = (q, q', z)`` and ``x' = A(U) x + B f`` with ``A`` a polynomial of degree two
+in ``U``. On a 2-DoF :class:`~indicial.Section` this is ``(y, alpha, y', alpha')`` and
+one state per exponential group, the paper's model; its inputs ``f`` are the external
+lift and moment per unit length (same sense as the self-excited ones).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._support import checks as _checks
+from ..aero.loads import (
+    FORCE_COMPONENT,
+    FORCE_POWER,
+    FORCE_SIGN,
+    FORCES,
+    INPUT_COMPONENT,
+    INPUT_IS_RATE,
+    INPUTS,
+    _FORCE_SYMBOL,
+    _INPUT_SYMBOL,
+    as_load_model,
+)
+from ..structure.section import invert_mass
+from ..structure.modal import ModalStructure, as_structure
+
+
+@dataclass(frozen=True, eq=False)
+class Assembly:
+    """The parts of ``A(U) = A0 + U A1 + U^2 A2`` and of the output map.
+
+    Built once per (structure, model, rho); :meth:`A` then costs two matrix additions.
+    Outputs ``C(U) = C0 + U C1 + U^2 C2`` (the coordinates, then the self-excited
+    forces); ``B`` and ``D`` do not depend on ``U``.
+    """
+
+    A0: np.ndarray
+    A1: np.ndarray
+    A2: np.ndarray
+    B: np.ndarray
+    C0: np.ndarray
+    C1: np.ndarray
+    C2: np.ndarray
+    D: np.ndarray
+    state_names: tuple[str, ...]
+    decay: np.ndarray  # b_i / b of each aerodynamic state [1/m]: dz/dt = ... - U decay z
+    structure: ModalStructure
+    input_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+
+    @property
+    def n_states(self) -> int:
+        return self.A0.shape[0]
+
+    @property
+    def n_coordinates(self) -> int:
+        """Number of generalised coordinates ``N`` (the first ``2N`` states are q, q')."""
+        return self.structure.n_coordinates
+
+    def A(self, U: float) -> np.ndarray:
+        """State matrix at wind speed ``U`` [m/s]."""
+        return self.A0 + U * self.A1 + (U * U) * self.A2
+
+    def C(self, U: float) -> np.ndarray:
+        """Output matrix at wind speed ``U`` [m/s]."""
+        return self.C0 + U * self.C1 + (U * U) * self.C2
+
+
+def finite_A(asm: Assembly, U: float) -> np.ndarray:
+    """``asm.A(U)``, or a ``ValueError`` naming ``U`` when it overflows (a wind speed
+    far beyond any bridge's, ``U^2`` times the aerodynamic terms)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        A = asm.A(U)
+    if not np.isfinite(A).all():
+        raise ValueError(
+            f"U = {U:g} m/s makes the state matrix overflow (its aerodynamic terms grow as "
+            f"U^2); give a wind speed in the structure's range"
+        )
+    return A
+
+
+def assemble(structure, model, rho: float) -> Assembly:
+    """Build the polynomial parts of the state-space model (no checks on ``U``).
+
+    Parameters
+    ----------
+    structure : Section, Section3 or ModalStructure
+    model : IndicialModel or LoadModel
+    rho : float
+        Air density [kg/m^3].
+    """
+    st = as_structure(structure)
+    rho = _checks.air_density("rho", rho, stacklevel=5)
+    load = as_load_model(model)
+    load.check_section(st)
+    N = st.n_coordinates
+    b, B = st.b, st.B
+    hr = 0.5 * rho
+    def gen(h, k):
+        """Generalised force of force h on input k's component, per unit normalised force."""
+        return (FORCE_SIGN[h] * B ** FORCE_POWER[h]) * st.modal_integral(
+            FORCE_COMPONENT[h], INPUT_COMPONENT[k])
+
+    # factor of each input on its component's q' (velocity inputs) or q (alpha)
+    fac = {0: 1.0, 1: 1.0, 2: b, 3: 1.0}
+    inst = load.direct.copy()
+    for t in load.terms:
+        inst[FORCES.index(t.force), INPUTS.index(t.input)] += t.slope * t.function.initial
+    Kq2 = np.zeros((N, N))  # on q, times U^2
+    Cq1 = np.zeros((N, N))  # on q', times U
+    Macc = np.zeros((N, N))  # on q'', U^0
+    for h in range(3):
+        for k in range(4):
+            c_inst, c_rate = inst[h, k], load.rate[h, k]
+            if c_inst == 0.0 and c_rate == 0.0:
+                continue
+            G = gen(h, k)
+            if not G.any():
+                continue
+            if INPUT_IS_RATE[k]:
+                Cq1 += (hr * fac[k] * c_inst) * G
+                Macc += (hr * fac[k] * b * c_rate) * G
+            else:
+                Kq2 += (hr * c_inst) * G
+                Cq1 += (hr * b * c_rate) * G
+
+    # Lag states: one block of N per (decay rate, kind); kind True = driven by q'/U.
+    blocks: dict[tuple[float, bool], dict] = {}
+    for t in load.terms:
+        if t.slope == 0.0:
+            continue
+        h, k = FORCES.index(t.force), INPUTS.index(t.input)
+        G = gen(h, k)
+        if not G.any():
+            continue
+        label = _FORCE_SYMBOL[t.force] + _INPUT_SYMBOL[t.input]
+        for i, (a_i, b_i) in enumerate(t.function.terms, start=1):
+            key = (float(b_i), bool(INPUT_IS_RATE[k]))
+            blk = blocks.setdefault(key, {"F": np.zeros((N, N)), "labels": []})
+            blk["F"] += (hr * t.slope * a_i * b_i * fac[k]) * G
+            blk["labels"].append(f"{label}{i}")
+    names, decay, Fz_cols, drive_kind, drive_coord = [], [], [], [], []
+    single = N == 2 and st.coordinates == ("y", "alpha")
+    for (beta, is_rate), blk in blocks.items():
+        F = blk["F"]
+        keep = np.flatnonzero(np.any(F != 0.0, axis=0))
+        for j in keep:
+            tag = "_".join(blk["labels"])
+            names.append(f"z_{tag}" if single or keep.size == 1 and N <= 3
+                         else f"z_{tag}_{st.coordinates[j]}")
+            decay.append(beta / b)
+            Fz_cols.append(F[:, j])
+            drive_kind.append(is_rate)
+            drive_coord.append(j)
+    nz = len(names)
+    n = 2 * N + nz
+    Fz = np.array(Fz_cols).T if nz else np.zeros((N, 0))  # on z, times U^2
+
+    Minv = invert_mass(st.mass - Macc)
+    S = np.diag(st.force_signs)  # external inputs f: Q_ext = S f
+    A0, A1, A2 = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
+    A0[:N, N:2 * N] = np.eye(N)
+    A0[N:2 * N, :N] = -Minv @ st.stiffness
+    A0[N:2 * N, N:2 * N] = -Minv @ st.damping
+    A1[N:2 * N, N:2 * N] = Minv @ Cq1
+    A2[N:2 * N, :N] = Minv @ Kq2
+    A2[N:2 * N, 2 * N:] = Minv @ Fz
+    for col in range(nz):
+        r, j = 2 * N + col, drive_coord[col]
+        if drive_kind[col]:
+            A0[r, N + j] = 1.0 / b  # dz/dt = q'/b - U beta/b z
+        else:
+            A1[r, j] = 1.0 / b  # dz/dt = U q/b - U beta/b z
+        A1[r, r] = -decay[col]
+    Bm = np.zeros((n, N))
+    Bm[N:2 * N] = Minv @ S
+
+    # Outputs: q, then S Q_se with Q_se = U Cq1 q' + U^2 (Kq2 q + Fz z) + Macc q''
+    # and q'' = rows N:2N of A x + B f.
+    C0, C1, C2 = np.zeros((2 * N, n)), np.zeros((2 * N, n)), np.zeros((2 * N, n))
+    C0[:N, :N] = np.eye(N)
+    SM = S @ Macc
+    C0[N:] = SM @ A0[N:2 * N]
+    C1[N:] = SM @ A1[N:2 * N]
+    C1[N:, N:2 * N] += S @ Cq1
+    C2[N:] = SM @ A2[N:2 * N]
+    C2[N:, :N] += S @ Kq2
+    C2[N:, 2 * N:] += S @ Fz
+    D = np.zeros((2 * N, N))
+    D[N:] = SM @ Minv @ S
+
+    rates = tuple(f"{c}dot" for c in st.coordinates)
+    ext = tuple(f[:-3] + "_ext" if f.endswith("_se") else f + "_ext" for f in st.force_names)
+    return Assembly(
+        A0, A1, A2, Bm, C0, C1, C2, D,
+        state_names=st.coordinates + rates + tuple(names),
+        decay=np.asarray(decay, dtype=float),
+        structure=st,
+        input_names=ext,
+        output_names=st.coordinates + st.force_names,
+    )
+
+
+def state_space(structure, model, U: float, rho: float):
+    """The structure with its self-excited forces as a ``control.StateSpace``.
+
+    Parameters
+    ----------
+    structure : Section, Section3 or ModalStructure
+        Structural properties (a section is the one-strip case of a modal structure).
+    model : IndicialModel or LoadModel
+        The self-excited load model.
+    U : float
+        Mean wind speed [m/s], > 0.
+    rho : float
+        Air density [kg/m^3], > 0.
+
+    Returns
+    -------
+    control.StateSpace
+        States ``y, alpha, ydot, alphadot`` [m, rad, m/s, rad/s] followed by one
+        aerodynamic state per exponential group (``z_Ly1`` is the first group of
+        ``Phi_Ly``); inputs ``L_ext, M_ext`` (external lift, positive upwards, and
+        moment, positive nose-up, per unit length [N/m, N m/m]); outputs ``y, alpha,
+        L_se, M_se`` (heave [m], torsion [rad], self-excited lift and moment). On a
+        :class:`~indicial.structure.modal.ModalStructure`: states ``q1.., q1dot.., z..``,
+        inputs ``Q1_ext..`` (generalised forces), outputs ``q1.., Q1..`` (coordinates
+        and self-excited generalised forces); on a ``Section3`` ``p, y, alpha`` and
+        ``D_ext, L_ext, M_ext`` / ``D_se, L_se, M_se`` (drag downwind).
+
+    Raises
+    ------
+    ValueError
+        If ``U`` or ``rho`` is not a finite positive number, the model is not a
+        load model, or the model's ``elastic_axis`` (a thin-airfoil model) is not the
+        section's ``a``.
+
+    Examples
+    --------
+    >>> from indicial import state_space, presets
+    >>> sys = state_space(presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL, U=10.0, rho=1.25)
+    >>> sys.nstates, sys.ninputs, sys.noutputs
+    (8, 2, 4)
+    """
+    import control
+
+    U = _checks.positive("U", U)
+    _checks.plausible_as("U", "U", U)
+    asm = assemble(structure, model, rho)
+    A = finite_A(asm, U)
+    return control.ss(
+        A, asm.B, asm.C(U), asm.D,
+        states=list(asm.state_names),
+        inputs=list(asm.input_names),
+        outputs=list(asm.output_names),
+        name="indicial_section" if asm.structure.name == "section" else "indicial_structure",
+    )

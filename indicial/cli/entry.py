@@ -1,0 +1,197 @@
+"""The ``indicial`` command line.
+
+Subcommands come from :data:`COMMANDS`: each names a module that defines
+``add_arguments(parser)`` and ``run(args) -> int`` (or, where one module serves
+several subcommands, ``add_<name>_arguments`` and ``run_<name>``). Modules are imported only when
+their subcommand runs, so ``indicial --help`` does not import python-control.
+
+A user error (bad file, bad value, a run too large for memory) prints one line
+``indicial <command>: error: ...`` and exits with status 2; no traceback. SIGTERM (and
+SIGHUP) are handled like SIGINT (Ctrl-C): the run stops, nothing half-written is left
+(:mod:`indicial._support.files`), and the status is 128 + the signal's number. A warning
+(an implausible air density, a run at rest) is one line ``indicial <command>:
+warning: ...``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import importlib
+import signal
+import sys
+import warnings
+
+#: subcommand -> (module, one-line help)
+COMMANDS = {
+    "reproduce": ("indicial.cli.reproduce", "reproduce the paper's Tables 4 and 10 (and figures)"),
+    "flutter": ("indicial.cli.commands", "flutter onset and damping/frequency against U for a case file"),
+    "simulate": ("indicial.cli.commands", "time history of a case at one wind speed, to CSV and a plot"),
+    "fit": ("indicial.cli.commands", "fit an indicial model to flutter derivatives, written as a case file"),
+    "bench": ("indicial.cli.bench", "benchmark the paper's full-history solver against the recursive engine"),
+    "study": ("indicial.workflows.studies", "flutter onsets (or another analysis) over a parameter grid or Monte Carlo samples, on Dask"),
+    "buffeting": ("indicial.cli.buffeting", "buffeting RMS and PSD of a case at wind speeds: spectral, covariance (Lyapunov), time"),
+}
+
+
+class UserError(Exception):
+    """An error in what the user gave (file, key, value); reported in one line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line ``<prog>: error: ...``, status 2.
+
+    argparse's own ``error`` prints the whole usage block first, which buries the
+    message; ``--help`` still shows the usage.
+    """
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    from .. import __version__
+
+    parser = _Parser(
+        prog="indicial",
+        description="Aeroelastic analysis of bridge deck sections with indicial functions.",
+    )
+    parser.add_argument("--version", action="version", version=f"indicial {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (module, help_) in COMMANDS.items():
+        sub.add_parser(name, help=help_, description=help_, add_help=False)
+    return parser
+
+
+class _Stopped(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised like Ctrl-C's KeyboardInterrupt."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _stop(signum, frame):
+    from .._support import files as _files
+
+    if _files.holding():  # files are being put in place: stop when they all are
+        _files.defer(signum)
+        return
+    if signum == signal.SIGINT:
+        raise KeyboardInterrupt
+    raise _Stopped(signum)
+
+
+@contextlib.contextmanager
+def _signals_as_interrupts():
+    """SIGINT raises KeyboardInterrupt, SIGTERM and SIGHUP :class:`_Stopped` (one too),
+    while inside; none of them while output files are put in place."""
+    previous = {}
+    hook = sys.unraisablehook
+
+    def unraisable(info):
+        # An interrupt raised inside a finaliser (__del__, a weakref callback) is only
+        # printed, with a traceback, and the run goes on: raise the signal again, so
+        # that it stops the run outside the finaliser.
+        if isinstance(info.exc_value, KeyboardInterrupt):
+            import os
+            import threading
+
+            signum = getattr(info.exc_value, "signum", signal.SIGINT)
+            threading.Timer(0.01, os.kill, (os.getpid(), signum)).start()
+            return
+        hook(info)
+
+    sys.unraisablehook = unraisable
+    for sig in (signal.SIGINT, getattr(signal, "SIGTERM", None),
+                getattr(signal, "SIGHUP", None)):
+        if sig is None:
+            continue
+        try:
+            previous[sig] = signal.signal(sig, _stop)
+        except (ValueError, OSError):  # not the main thread
+            pass
+    try:
+        yield
+    finally:
+        sys.unraisablehook = hook
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+@contextlib.contextmanager
+def _one_line_warnings(prog: str):
+    """Warnings shown as ``<prog>: warning: <message>``, each once."""
+    shown = set()
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = str(message)
+        key = text.split(" = ", 1)[-1]  # a case file's 'key = v' and the engine's 'v'
+        if key in shown:
+            return
+        shown.add(key)
+        print(f"{prog}: warning: {text}", file=sys.stderr, flush=True)
+
+    with warnings.catch_warnings():
+        warnings.showwarning = show
+        yield
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    prog = f"indicial {argv[0]}" if argv and argv[0] in COMMANDS else "indicial"
+    # The signals are handled from the start: a Ctrl-C or SIGTERM while NumPy and
+    # python-control are imported ends as quietly as one during the run.
+    try:
+        with _signals_as_interrupts():
+            return _main(argv, prog)
+    except _Stopped as stop:
+        print(f"{prog}: stopped by signal {stop.signum}; no output was half-written",
+              file=sys.stderr)
+        return 128 + stop.signum
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted; no output was half-written", file=sys.stderr)
+        return 130
+
+
+def _main(argv: list[str], prog: str) -> int:
+    parser = _parser()
+    # Parse the subcommand first, then build only its own parser (lazy imports).
+    if not argv or argv[0] not in COMMANDS:
+        parser.parse_args(argv)  # handles --help, --version, unknown commands
+        parser.print_help(sys.stderr)  # no subcommand: a usage error
+        return 2
+    name = argv[0]
+    module_name, help_ = COMMANDS[name]
+    module = importlib.import_module(module_name)
+    key = name.replace("-", "_")
+    add = getattr(module, f"add_{key}_arguments", None) or module.add_arguments
+    run = getattr(module, f"run_{key}", None) or module.run
+    sub = _Parser(prog=prog, description=help_)
+    add(sub)
+    args = sub.parse_args(argv[1:])
+    try:
+        with _one_line_warnings(prog):
+            return int(run(args) or 0)
+    except (UserError, ValueError, OSError) as err:  # OSError: unwritable --out, disk full
+        print(f"{prog}: error: {_one_line(err)}", file=sys.stderr)
+        return 2
+    except ArithmeticError as err:  # OverflowError of a value like f_torsion = 1e200
+        print(f"{prog}: error: the numbers overflow ({type(err).__name__}: {_one_line(err)}); "
+              f"check the magnitudes of the case's values", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print(f"{prog}: error: out of memory; shorten the run (--t-end, --n-grid) or "
+              f"thin it (--keep-every)", file=sys.stderr)
+        return 2
+
+
+def _one_line(err: BaseException) -> str:
+    """An error's message on one line (an OSError without a text gets its class)."""
+    text = " ".join(str(err).split()) or type(err).__name__
+    return text
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

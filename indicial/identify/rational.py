@@ -1,0 +1,308 @@
+"""Roger's rational approximation of measured flutter derivatives, as a load model.
+
+A deck known only by its measured flutter derivatives (up to all 18) gets a
+time-domain load model by fitting, for every force ``h`` (drag, lift, moment) and
+motion ``c`` (lateral, heave, torsion), the complex force coefficient with one set of
+decay rates ``b_1 .. b_P`` shared by all nine entries (Roger 1977; Karpel's
+minimum-state idea keeps ``P`` small):
+
+.. math::
+
+    G_{hc}(k) = c_0 + c_1 (ik) [+ c_2 (ik)^2] + \\sum_{j=1}^{P} d_j \\frac{ik}{b_j + ik},
+
+in the reduced frequency ``k = omega b / U``, where ``G`` is the gain from the
+input of motion ``c`` (``p'/U``, ``y'/U`` or ``alpha``) to the force over ``q B^n``;
+the ``(ik)^2`` term is used for the torsion only (``b alpha'/U`` is ``ik alpha``). In
+the time domain this is a :class:`~indicial.LoadModel`: ``c_0`` memoryless (``direct``),
+``c_1`` on the input's rate or on ``b alpha'/U``, and one indicial function
+``Phi(s) = -sum d_j exp(-b_j s)`` per entry, whose groups become lag states with the
+shared rates (:mod:`indicial.analysis.statespace`: ``2 P N`` lag states at most on ``N``
+modes). The residual is the misfit of the derivatives themselves (the model's implied
+derivatives, :meth:`~indicial.LoadModel.derivative_values_all`, minus the data), each
+scaled by its own RMS; for given rates the coefficients follow by linear least
+squares, and only ``log b`` is searched (variable projection).
+
+References
+----------
+K.L. Roger, "Airplane math modeling methods for active control design", AGARD-CP-228
+(1977). M. Karpel, "Design for active flutter suppression and gust alleviation using
+state-space aeroelastic modeling", J. Aircraft 19(3) (1982) 221-227,
+doi:10.2514/3.57379.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._support import checks as _checks
+from ..aero.derivatives import ALL_NAMES, ExactDerivatives, FlutterDerivatives
+from ..aero.functions import IndicialFunction
+from ..aero.loads import LoadModel, LoadTerm
+
+#: (force, motion) entries: the derivatives (real part, imaginary part) of each, the
+#: sign from Scanlan's lift (down) to the library's (up), and the load model's names.
+_ENTRIES = (
+    ("drag", 0, "P4", "P1", 1.0), ("drag", 1, "P6", "P5", 1.0), ("drag", 2, "P3", "P2", 1.0),
+    ("lift", 0, "H6", "H5", -1.0), ("lift", 1, "H4", "H1", -1.0), ("lift", 2, "H3", "H2", -1.0),
+    ("moment", 0, "A6", "A5", 1.0), ("moment", 1, "A4", "A1", 1.0), ("moment", 2, "A3", "A2", 1.0),
+)
+_INPUT_OF = {0: "lateral_velocity", 1: "heave_velocity", 2: "torsion"}
+_FORCE_ROW = {"lift": 0, "moment": 1, "drag": 2}
+_INPUT_COL = {"heave_velocity": 0, "torsion": 1, "torsion_velocity": 2, "lateral_velocity": 3}
+
+
+@dataclass(frozen=True, eq=False)
+class RationalFit:
+    """A rational (Roger) fit of flutter derivatives.
+
+    Attributes
+    ----------
+    model : LoadModel
+        The fitted load model (drag, lift, moment on the lateral, heave and torsion
+        motion), ready for :func:`~indicial.state_space` and :func:`~indicial.flutter_onset`.
+    decay : ndarray
+        The shared decay rates ``b_j`` [-] (per unit ``s = U t / b``).
+    rms : dict
+        RMS misfit of each fitted derivative, in its own units.
+    residual : dict
+        That misfit over the RMS of the derivative's data (derivatives with no data
+        are left out).
+    data : FlutterDerivatives
+        The data fitted.
+    converged : bool
+        Whether the search of the rates stopped on its tolerance.
+    """
+
+    model: LoadModel
+    decay: np.ndarray
+    rms: dict
+    residual: dict
+    data: FlutterDerivatives
+    converged: bool
+
+    def __repr__(self) -> str:
+        worst = max(self.residual.values()) if self.residual else 0.0
+        return (f"RationalFit(n_lags={self.decay.size}, decay={np.round(self.decay, 4).tolist()}, "
+                f"worst relative misfit={worst:.3g})")
+
+
+def _basis(k, c, b):
+    """Columns of the gain ``G`` of motion ``c``: constant, ik, [(ik)^2], lags."""
+    ik = 1j * k
+    cols = [np.ones_like(ik), ik]
+    if c == 2:
+        cols.append(ik * ik)
+    cols += [ik / (bj + ik) for bj in b]
+    return np.stack(cols, axis=1)  # (n, ncols)
+
+
+def _motion(c, K):
+    """Gain from the input of motion c to the coefficient on (P/B, Y/B, A)."""
+    return 1j * K if c < 2 else np.ones_like(K, dtype=complex)
+
+
+class _Problem:
+    def __init__(self, fd, weights, U_red):
+        self.U_red = U_red
+        K = 2 * np.pi / self.U_red
+        self.K, self.k = K, K / 2
+        vals = fd.values_all(self.U_red)
+        self.values = dict(zip(ALL_NAMES, vals))
+        self.entries = []
+        for force, c, re_name, im_name, sign in _ENTRIES:
+            re, im = self.values[re_name], self.values[im_name]
+            if not (np.any(re) or np.any(im)):
+                continue
+            w_re, w_im = weights.get(re_name, 1.0), weights.get(im_name, 1.0)
+            s_re = _scale(re) / w_re if w_re > 0 else np.inf  # weight 0: out of the fit
+            s_im = _scale(im) / w_im if w_im > 0 else np.inf
+            self.entries.append((force, c, re_name, im_name, sign, re, im, s_re, s_im))
+
+    def solve(self, b):
+        """Coefficients of every entry for rates b, and the stacked weighted residual."""
+        coefs, res = [], []
+        for force, c, _, _, sign, re, im, s_re, s_im in self.entries:
+            # derivative(K) = sign * motion(c, K) * G / K^2, split real and imaginary
+            A = sign * _motion(c, self.K)[:, None] * _basis(self.k, c, b) / (self.K**2)[:, None]
+            M = np.vstack([A.real / s_re, A.imag / s_im])
+            y = np.concatenate([re / s_re, im / s_im])
+            x, *_ = np.linalg.lstsq(M, y, rcond=None)
+            coefs.append(x)
+            res.append(M @ x - y)
+        return coefs, np.concatenate(res)
+
+
+def _scale(v) -> float:
+    rms = float(np.sqrt(np.mean(v**2)))
+    return rms if rms > 0 else 1.0
+
+
+#: Smallest ratio of two consecutive decay rates: nearly equal rates make cancelling
+#: pairs of huge amplitudes that fit the data and nothing else.
+_SPREAD = 1.5
+
+
+def fit_rational(derivatives, n_lags: int = 2, *, weights=None, decay_range=None,
+                 U_red_range=None, n_starts: int = 8, max_nfev: int = 400) -> RationalFit:
+    """Fit a load model with ``n_lags`` shared decay rates to flutter derivatives.
+
+    Parameters
+    ----------
+    derivatives : FlutterDerivatives or ExactDerivatives
+        The data (Scanlan & Tomko's convention); every derivative that is nonzero
+        somewhere is fitted, the lateral ones (P1*-P6*, H5*, H6*, A5*, A6*) included.
+        An exact source is sampled on 40 reduced velocities over ``decay_range``'s
+        frequencies (default ``U_red`` 1-40).
+    n_lags : int, optional
+        Number of shared decay rates ``P`` (0 gives a quasi-steady model).
+    weights : mapping, optional
+        Weight per derivative name (default 1; 0 leaves it out of the fit).
+    decay_range : (float, float), optional
+        Bounds of the decay rates ``b`` [-]; default ``[k_min / 3, 3 k_max]`` with ``k``
+        the reduced frequencies ``pi / U_red`` of the data.
+    U_red_range : (float, float), optional
+        Fit only the data points inside this range of reduced velocity (default all
+        of them; a table padded beyond its measurements should give its measured
+        range here).
+    n_starts : int, optional
+        Number of screened starts (log-spaced rate sets) for the search. Consecutive
+        rates are kept at least 1.5 times apart.
+    max_nfev : int, optional
+        Budget of residual evaluations of the best start's search.
+
+    Returns
+    -------
+    RationalFit
+
+    Raises
+    ------
+    ValueError
+        On too few data points for the coefficients, a bad ``n_lags``, ``weights`` or
+        ``decay_range``.
+
+    Examples
+    --------
+    A model's own derivatives are fitted back with its rates:
+
+    >>> import numpy as np
+    >>> from indicial import thin_airfoil
+    >>> from indicial.identify.rational import fit_rational
+    >>> fit = fit_rational(thin_airfoil().derivatives(np.linspace(1.0, 40.0, 40)), 2)
+    >>> bool(max(fit.residual.values()) < 1e-6)
+    True
+    """
+    from scipy.optimize import least_squares
+
+    n_lags = _checks.integer("n_lags", n_lags, minimum=0)
+    n_starts = _checks.integer("n_starts", n_starts, minimum=1)
+    max_nfev = _checks.integer("max_nfev", max_nfev, minimum=1)
+    if isinstance(derivatives, ExactDerivatives):
+        derivatives = derivatives.at(np.geomspace(1.0, 40.0, 40))
+    if not isinstance(derivatives, FlutterDerivatives):
+        raise ValueError(
+            f"derivatives must be FlutterDerivatives or ExactDerivatives, got "
+            f"{type(derivatives).__name__}"
+        )
+    weights = {} if weights is None else dict(weights)
+    unknown = sorted(set(weights) - set(ALL_NAMES))
+    if unknown:
+        raise ValueError(f"weights has unknown derivatives {unknown}; valid: "
+                         f"{', '.join(ALL_NAMES)}")
+    for key, w in weights.items():
+        _checks.non_negative(f"weights[{key!r}]", w)
+    grid = derivatives.U_red
+    if U_red_range is not None:
+        a, z = (_checks.positive("U_red_range[0]", U_red_range[0]),
+                _checks.positive("U_red_range[1]", U_red_range[1]))
+        grid = grid[(grid >= a) & (grid <= z)]
+        if grid.size < 2:
+            raise ValueError(
+                f"U_red_range = {U_red_range!r} holds {grid.size} of the data's points "
+                f"(range {derivatives.U_red_range}); need at least 2"
+            )
+    prob = _Problem(derivatives, weights, grid)
+    n = grid.size
+    if 2 * n <= 3 + n_lags:
+        raise ValueError(
+            f"too few data: {n} reduced velocities give {2 * n} values per force and motion "
+            f"for {3 + n_lags} coefficients; use fewer lags (n_lags = {n_lags})"
+        )
+    k = prob.k
+    if decay_range is None:
+        lo, hi = float(k.min()) / 3, 3 * float(k.max())
+    else:
+        lo, hi = (_checks.positive("decay_range[0]", decay_range[0]),
+                  _checks.positive("decay_range[1]", decay_range[1]))
+        if lo >= hi:
+            raise ValueError(f"decay_range must be increasing, got {decay_range!r}")
+
+    if n_lags == 0:
+        b = np.zeros(0)
+        converged = True
+    else:
+        # theta = (log b_1, log(b_2/b_1) - log 1.5, ...) >= 0 keeps the rates apart
+        gap = np.log(_SPREAD)
+        span = np.log(hi) - np.log(lo)
+        if (n_lags - 1) * gap >= span:
+            raise ValueError(
+                f"n_lags = {n_lags} rates 1.5x apart do not fit in decay_range "
+                f"[{lo:.4g}, {hi:.4g}]; use fewer lags or a wider range"
+            )
+
+        def rates(theta):
+            return np.exp(np.log(lo) + np.cumsum(np.concatenate([[theta[0]], theta[1:] + gap])))
+
+        def residual(theta):
+            return prob.solve(rates(theta))[1]
+
+        rng = np.random.default_rng(0)
+        free = span - (n_lags - 1) * gap
+        starts = []
+        for s in range(n_starts):
+            u = np.sort(rng.uniform(0, free, n_lags)) if s else \
+                np.linspace(0, free, n_lags + 2)[1:-1]
+            starts.append(np.concatenate([[u[0]], np.diff(u)]))
+        screened = sorted(starts, key=lambda t: float(np.sum(residual(t) ** 2)))
+        upper = np.full(n_lags, free)
+        res = least_squares(residual, np.minimum(screened[0], upper),
+                            bounds=(np.zeros(n_lags), upper), max_nfev=max_nfev,
+                            x_scale=1.0, ftol=1e-12, xtol=1e-12, gtol=1e-12)
+        b = rates(res.x)
+        converged = bool(res.status > 0) and b[-1] <= hi * (1 + 1e-12)
+    coefs, _ = prob.solve(b)
+    model = _build(prob, coefs, b)
+    implied = dict(zip(ALL_NAMES, model.derivative_values_all(grid)))
+    rms, residual_ = {}, {}
+    for name in ALL_NAMES:
+        data = prob.values[name]
+        if not np.any(data):
+            continue
+        err = implied[name] - data
+        rms[name] = float(np.sqrt(np.mean(err**2)))
+        residual_[name] = rms[name] / _scale(data)
+    return RationalFit(model, b, rms, residual_, derivatives, converged)
+
+
+def _build(prob: _Problem, coefs, b) -> LoadModel:
+    direct = np.zeros((3, 4))
+    rate = np.zeros((3, 4))
+    terms = []
+    for (force, c, *_), x in zip(prob.entries, coefs):
+        h = _FORCE_ROW[force]
+        inp = _INPUT_OF[c]
+        j = _INPUT_COL[inp]
+        direct[h, j] = x[0]
+        if c == 2:  # (ik) alpha = b alpha'/U, (ik)^2 alpha = its rate
+            direct[h, _INPUT_COL["torsion_velocity"]] = x[1]
+            rate[h, _INPUT_COL["torsion_velocity"]] = x[2]
+            lags = x[3:]
+        else:
+            rate[h, j] = x[1]
+            lags = x[2:]
+        if b.size:
+            fn = IndicialFunction(tuple((-float(d), float(bj)) for d, bj in zip(lags, b)),
+                                  a0=0.0)
+            terms.append(LoadTerm(force, inp, 1.0, fn))
+    return LoadModel(tuple(terms), direct=direct, rate=rate, name="rational fit")

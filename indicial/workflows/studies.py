@@ -1,0 +1,529 @@
+"""Large studies: one analysis over a parameter grid or Monte Carlo samples, on Dask.
+
+A study is a list of *samples* (dicts of inputs, e.g. ``{"rho": 1.2, "damping":
+0.003}``) and an *analysis* (a function of one sample returning a dict of outputs).
+:func:`study` runs every sample and returns a :class:`StudyResult`: one tidy table,
+one row per sample with its inputs, its outputs and, for a sample that failed, its
+error (the sample is recorded, never lost; the others go on).
+
+Where it runs:
+
+* ``scheduler=None`` (default): on this machine with no set-up - Dask's local
+  scheduler (``"processes"``, one worker per core) when Dask is installed and there are
+  more samples than cores, otherwise a plain loop in this process;
+* ``"threads"``, ``"processes"``, ``"sync"``: that Dask local scheduler; ``"loop"``: the
+  plain loop (no Dask);
+* an address (``"tcp://10.0.0.5:8786"``, or a ``distributed.Client``): a
+  ``dask.distributed`` cluster.
+
+Samples are sent in batches (a few per worker) so that Dask's per-task overhead is
+paid per batch, not per sample. Dask is an optional extra: ``pip install
+'indicial[dask]'``.
+
+Analyses (:data:`ANALYSES`) are built from a case by a factory
+``factory(case, fixed) -> analysis``; ``"flutter"`` gives the flutter onset exactly
+as ``indicial flutter CASE --rho R --damping Z`` does. Others (buffeting RMS, fits
+with uncertainty) plug in with :func:`register_analysis`.
+
+On the command line::
+
+    indicial study CASE --vary rho=1.2,1.25 --vary damping=0.003,0.005 --json
+    indicial study CASE --sample damping=uniform:0.002:0.006 --samples 200 --seed 1
+
+Examples
+--------
+>>> from indicial.workflows.studies import grid
+>>> grid(rho=[1.2, 1.25], damping=[0.003])
+[{'rho': 1.2, 'damping': 0.003}, {'rho': 1.25, 'damping': 0.003}]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import functools
+import io
+import itertools
+import math
+import os
+import sys
+import time
+import traceback
+from dataclasses import dataclass, field
+
+__all__ = ["ANALYSES", "StudyResult", "dask_available", "flutter_analysis", "grid",
+           "monte_carlo", "register_analysis", "study"]
+
+# (the command line's entry points are add_arguments and run; 'indicial study' would
+# take a function named run_study for its runner)
+
+
+# --------------------------------------------------------------------------- samples
+
+
+def grid(**values) -> list[dict]:
+    """Every combination of the given values (the first name varies slowest)."""
+    names = list(values)
+    lists = []
+    for name in names:
+        v = values[name]
+        v = [v] if isinstance(v, (int, float, str)) else list(v)
+        if not v:
+            raise ValueError(f"{name}: give at least one value")
+        lists.append(v)
+    return [dict(zip(names, combo)) for combo in itertools.product(*lists)]
+
+
+#: Monte Carlo distributions: name -> (number of parameters, sampler(rng, *p, size))
+DISTRIBUTIONS = {
+    "uniform": (2, lambda rng, lo, hi, size: rng.uniform(lo, hi, size)),
+    "normal": (2, lambda rng, mean, sd, size: rng.normal(mean, sd, size)),
+    "lognormal": (2, lambda rng, median, sigma, size: median * rng.lognormal(0.0, sigma, size)),
+}
+
+
+def monte_carlo(n: int, seed=None, **distributions) -> list[dict]:
+    """``n`` random samples; each input ``name=("uniform", lo, hi)`` (or ``"normal"``,
+    mean, sd; ``"lognormal"``, median, sigma), drawn independently with ``seed``."""
+    import numpy as np
+
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"n must be a positive integer, got {n!r}")
+    rng = np.random.default_rng(seed)
+    columns = {}
+    for name, spec in distributions.items():
+        kind, *params = spec
+        if kind not in DISTRIBUTIONS:
+            raise ValueError(f"{name}: distribution must be one of "
+                             f"{', '.join(DISTRIBUTIONS)}, got {kind!r}")
+        count, draw = DISTRIBUTIONS[kind]
+        if len(params) != count:
+            raise ValueError(f"{name}: {kind} takes {count} parameters, got {len(params)}")
+        columns[name] = draw(rng, *map(float, params), n)
+    return [{name: float(col[i]) for name, col in columns.items()} for i in range(n)]
+
+
+# --------------------------------------------------------------------------- analyses
+
+#: name -> factory(case, fixed: dict) -> analysis(sample: dict) -> dict
+ANALYSES: dict = {}
+
+
+def register_analysis(name: str, factory=None):
+    """Register ``factory(case, fixed) -> analysis`` under ``name`` (usable as decorator)."""
+    def put(f):
+        ANALYSES[name] = f
+        return f
+    return put if factory is None else put(factory)
+
+
+#: inputs a flutter sample may vary
+FLUTTER_INPUTS = ("rho", "damping", "U_max", "n_grid")
+
+
+def _flutter_sample(case, fixed, sample) -> dict:
+    from ..cli.commands import _result_dict, flutter_case
+
+    inputs = {**fixed, **sample}
+    unknown = sorted(set(inputs) - set(FLUTTER_INPUTS) - {"method"})
+    if unknown:
+        raise ValueError(f"the flutter analysis varies {', '.join(FLUTTER_INPUTS)}; got "
+                         f"{', '.join(unknown)}")
+    n_grid = inputs.get("n_grid")
+    results = flutter_case(case, inputs.get("method"), inputs.get("U_max"),
+                           None if n_grid is None else int(n_grid), inputs.get("rho"),
+                           damping=inputs.get("damping"))
+    d = _result_dict(results[0])
+    d.pop("U_range", None)
+    participation = d.pop("participation", None)
+    if participation:
+        d["participation"] = participation
+    return d
+
+
+@register_analysis("flutter")
+def flutter_analysis(case, fixed=None):
+    """The flutter onset of ``case`` per sample (inputs ``rho``, ``damping``, ``U_max``,
+    ``n_grid``): the outputs of ``indicial flutter`` (``U``, ``f``, ``U_red``, ``kind``,
+    ``branch``, ...)."""
+    return functools.partial(_flutter_sample, case, dict(fixed or {}))
+
+
+# --------------------------------------------------------------------------- results
+
+
+@dataclass
+class StudyResult:
+    """The tidy table of a study: one row per sample (inputs, outputs, ``error``).
+
+    Attributes
+    ----------
+    rows : list of dict
+        In the order of the samples; ``"sample"`` is the sample's index, then its
+        inputs, then the outputs; ``"error"`` is ``None`` or the failure's message
+        (its outputs then missing).
+    inputs : tuple of str
+        The input columns.
+    scheduler : str
+        Where it ran.
+    seconds : float
+        Wall time of the run.
+    """
+
+    rows: list
+    inputs: tuple
+    scheduler: str
+    seconds: float
+    tracebacks: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def failed(self) -> list:
+        """The rows of the samples that failed."""
+        return [r for r in self.rows if r.get("error")]
+
+    @property
+    def columns(self) -> list:
+        cols = ["sample", *self.inputs]
+        for r in self.rows:
+            for k, v in r.items():
+                if k not in cols and k != "error" and not isinstance(v, (dict, list)):
+                    cols.append(k)
+        return cols + ["error"]
+
+    def column(self, name: str) -> list:
+        """The values of one column (``None`` where a row has none)."""
+        return [r.get(name) for r in self.rows]
+
+    def to_dict(self) -> dict:
+        return {"inputs": list(self.inputs), "scheduler": self.scheduler,
+                "seconds": self.seconds, "n_samples": len(self.rows),
+                "n_failed": len(self.failed), "results": self.rows}
+
+    def to_csv(self, path=None) -> str:
+        """The table as CSV (scalar columns); written to ``path`` when given."""
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        cols = self.columns
+        w.writerow(cols)
+        for r in self.rows:
+            w.writerow(["" if r.get(c) is None else r.get(c) for c in cols])
+        text = buf.getvalue()
+        if path is not None:
+            from .._support import files as _files
+
+            _files.write_text(path, text)
+        return text
+
+
+# --------------------------------------------------------------------------- the runner
+
+
+def dask_available() -> bool:
+    """Whether Dask can be imported."""
+    try:
+        import dask  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _run_one(analysis, index: int, sample: dict) -> dict:
+    """One sample; its failure becomes a row with the error (never lost)."""
+    row = {"sample": index, **sample}
+    try:
+        out = analysis(dict(sample))
+        if not isinstance(out, dict):
+            raise TypeError(f"the analysis must return a dict, got {type(out).__name__}")
+        row.update(out)
+        row["error"] = None
+    except Exception as err:  # noqa: BLE001 - recorded with the sample
+        row["error"] = f"{type(err).__name__}: {err}"
+        row["_traceback"] = traceback.format_exc(limit=20)
+    return row
+
+
+def _run_batch(analysis, batch) -> list:
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a worker has no one to show them to
+        return [_run_one(analysis, i, s) for i, s in batch]
+
+
+def _batches(items, size: int):
+    return [items[k:k + size] for k in range(0, len(items), size)]
+
+
+def _workers() -> int:
+    return max(1, os.cpu_count() or 1)
+
+
+def study(analysis, samples, *, scheduler=None, batch_size: int | None = None,
+              progress=None) -> StudyResult:
+    """Run ``analysis`` on every sample.
+
+    Parameters
+    ----------
+    analysis : callable
+        ``analysis(sample) -> dict`` of outputs (picklable for the processes scheduler
+        and for a cluster: a module-level function or a ``functools.partial``).
+    samples : sequence of dict
+        The inputs of each sample (from :func:`grid`, :func:`monte_carlo` or any).
+    scheduler : None, str or distributed.Client, optional
+        See the module docstring.
+    batch_size : int, optional
+        Samples per Dask task (default: about four tasks per worker, at most 100).
+    progress : callable, optional
+        ``progress(done, total)`` after each finished batch.
+
+    Returns
+    -------
+    StudyResult
+    """
+    samples = [dict(s) for s in samples]
+    inputs = []
+    for s in samples:
+        inputs += [k for k in s if k not in inputs]
+    items = list(enumerate(samples))
+    total = len(items)
+    say = progress or (lambda done, total: None)
+    started = time.perf_counter()
+    kind = _scheduler_kind(scheduler)
+    if scheduler is None and total <= _workers():
+        kind = "loop"  # too few samples to pay for starting worker processes
+    if kind == "loop":
+        rows = []
+        for i, s in items:
+            rows.append(_run_one(analysis, i, s))
+            say(len(rows), total)
+        where = "loop"
+    else:
+        workers = _workers()
+        size = batch_size or max(1, min(100, math.ceil(total / (4 * workers))))
+        batches = _batches(items, size)
+        if kind == "distributed":
+            rows, where = _run_distributed(analysis, batches, scheduler, say, total)
+        else:
+            rows, where = _run_local_dask(analysis, batches, kind, say, total)
+    rows.sort(key=lambda r: r["sample"])
+    tracebacks = {r["sample"]: r.pop("_traceback") for r in rows if "_traceback" in r}
+    keys = []  # one table: every row has every column (None where a sample has none)
+    for r in rows:
+        keys += [k for k in r if k not in keys and k != "error"]
+    rows = [{**{k: r.get(k) for k in keys}, "error": r.get("error")} for r in rows]
+    return StudyResult(rows, tuple(inputs), where, time.perf_counter() - started, tracebacks)
+
+
+LOCAL_SCHEDULERS = ("threads", "processes", "sync")
+
+
+def _scheduler_kind(scheduler) -> str:
+    if scheduler is None:
+        return "processes" if dask_available() else "loop"
+    if isinstance(scheduler, str):
+        if scheduler == "loop":
+            return "loop"
+        if scheduler in LOCAL_SCHEDULERS:
+            if not dask_available():
+                raise ValueError(f"scheduler {scheduler!r} needs Dask: pip install "
+                                 f"'indicial[dask]' (or use scheduler=None for the loop)")
+            return scheduler
+        if "://" in scheduler or ":" in scheduler:
+            return "distributed"
+        raise ValueError(f"scheduler must be None, 'loop', {', '.join(map(repr, LOCAL_SCHEDULERS))} "
+                         f"or a dask.distributed address (tcp://host:port), got {scheduler!r}")
+    if hasattr(scheduler, "submit") and hasattr(scheduler, "gather"):
+        return "distributed"
+    raise ValueError(f"scheduler must be a string or a distributed.Client, got "
+                     f"{type(scheduler).__name__}")
+
+
+def _run_local_dask(analysis, batches, kind, say, total):
+    import dask
+    from dask.callbacks import Callback
+
+    done = [0]
+    sizes = {}
+
+    def posttask(key, result, dsk, state, id):
+        if key in sizes:
+            done[0] += sizes[key]
+            say(done[0], total)
+
+    tasks = []
+    for b in batches:
+        t = dask.delayed(_run_batch, pure=False)(analysis, b)
+        sizes[t.key] = len(b)
+        tasks.append(t)
+    options = {"scheduler": kind}
+    if kind == "processes":
+        options["num_workers"] = _workers()
+    with Callback(posttask=posttask):
+        out = dask.compute(*tasks, **options)
+    return [row for part in out for row in part], f"dask-{kind}"
+
+
+def _run_distributed(analysis, batches, scheduler, say, total):
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise ValueError("a dask.distributed scheduler needs 'distributed': pip install "
+                         "'indicial[dask]'") from None
+    own = isinstance(scheduler, str)
+    client = Client(scheduler) if own else scheduler
+    try:
+        futures = client.map(_run_batch, [analysis] * len(batches), batches, pure=False)
+        rows, done = [], 0
+        for fut in as_completed(futures):
+            part = fut.result()
+            rows += part
+            done += len(part)
+            say(done, total)
+        where = f"distributed {client.scheduler.address}" if own else "distributed"
+    finally:
+        if own:
+            client.close()
+    return rows, where
+
+
+# --------------------------------------------------------------------------- command line
+
+
+def _vary(text: str):
+    name, sep, values = text.partition("=")
+    name = name.strip()
+    if not sep or not name or not values.strip():
+        raise argparse.ArgumentTypeError(f"must be NAME=V1,V2,..., got {text!r}")
+    try:
+        vals = [float(v) for v in values.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{name}: values must be numbers separated by commas, got {values!r}") from None
+    if not vals or not all(math.isfinite(v) for v in vals):
+        raise argparse.ArgumentTypeError(f"{name}: give finite numbers, got {values!r}")
+    return name, vals
+
+
+def _sample(text: str):
+    name, sep, spec = text.partition("=")
+    kind, _, params = spec.partition(":")
+    try:
+        p = [float(v) for v in params.split(":") if v.strip()]
+    except ValueError:
+        p = None
+    if not sep or not name.strip() or kind not in DISTRIBUTIONS or p is None \
+            or len(p) != DISTRIBUTIONS[kind][0]:
+        raise argparse.ArgumentTypeError(
+            f"must be NAME=uniform:LO:HI, NAME=normal:MEAN:SD or NAME=lognormal:MEDIAN:SIGMA, "
+            f"got {text!r}")
+    return name.strip(), (kind, *p)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``indicial study``."""
+    parser.add_argument("case", help="case file or shipped case name")
+    parser.add_argument("--vary", type=_vary, action="append", default=[], metavar="NAME=V1,V2",
+                        help="an input and its values; every combination is run "
+                             "(flutter: rho [kg/m^3], damping [-, one ratio for every mode "
+                             "or DoF as in 'indicial flutter --damping'], U_max [m/s], n_grid)")
+    parser.add_argument("--sample", type=_sample, action="append", default=[],
+                        metavar="NAME=DIST:P1:P2",
+                        help="a Monte Carlo input: uniform:LO:HI, normal:MEAN:SD or "
+                             "lognormal:MEDIAN:SIGMA (with --samples; combined with every "
+                             "--vary combination)")
+    parser.add_argument("--samples", type=int, default=100,
+                        help="number of Monte Carlo samples (default 100)")
+    parser.add_argument("--seed", type=int, default=None, help="random seed of the samples")
+    parser.add_argument("--analysis", default="flutter",
+                        help=f"analysis per sample (default flutter; known: "
+                             f"{', '.join(sorted(ANALYSES))})")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="a dask.distributed scheduler address (tcp://host:8786), or "
+                             "threads, processes, sync, loop; default: Dask's local "
+                             "processes when Dask is installed, else a plain loop")
+    parser.add_argument("--out", default=None, help="folder to write study.csv and study.json to "
+                                                    "(with a manifest.json)")
+    parser.add_argument("--force", action="store_true",
+                        help="replace an earlier result in --out (default: keep it)")
+    parser.add_argument("--json", action="store_true", help="print the results as JSON")
+    parser.add_argument("--no-progress", action="store_true", help="no progress on stderr")
+
+
+def study_samples(args) -> list[dict]:
+    """The samples of the command line: the --vary grid times the --sample draws."""
+    from ..cli.entry import UserError
+
+    names = [n for n, _ in args.vary] + [n for n, _ in args.sample]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise UserError(f"{', '.join(dup)} given more than once")
+    if not names:
+        raise UserError("give at least one --vary NAME=V1,V2 or --sample NAME=DIST:P1:P2")
+    base = grid(**dict(args.vary)) if args.vary else [{}]
+    if args.sample:
+        if args.samples < 1:
+            raise UserError(f"--samples must be >= 1, got {args.samples}")
+        draws = monte_carlo(args.samples, args.seed, **dict(args.sample))
+        return [{**b, **d} for b in base for d in draws]
+    return base
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``indicial study``; returns the exit status."""
+    from .._support import files as _files
+    from ..cli.entry import UserError
+    from ..cli.commands import RESULT_UNITS, _case
+
+    if args.analysis not in ANALYSES:
+        raise UserError(f"--analysis must be one of {', '.join(sorted(ANALYSES))}, got "
+                        f"{args.analysis!r}")
+    samples = study_samples(args)  # an invalid value fails its sample, recorded
+    case = _case("study", args.case)
+    out = None if args.out is None else _files.claim(
+        args.out, names=("study.csv", "study.json"), force=args.force, explicit=True)
+    analysis = ANALYSES[args.analysis](case, {})
+    _kind = _scheduler_kind(args.scheduler)  # an unknown scheduler fails before the run
+
+    shown = [0.0]
+
+    def progress(done, total):
+        if args.no_progress:
+            return
+        now = time.perf_counter()
+        if done == total or now - shown[0] > 0.5:
+            shown[0] = now
+            print(f"indicial study: {done}/{total} samples", file=sys.stderr, flush=True)
+
+    res = study(analysis, samples, scheduler=args.scheduler, progress=progress)
+    data = {"case": case.name, "file": str(case.path), "analysis": args.analysis,
+            **res.to_dict(), "units": {**RESULT_UNITS, "damping": "-", "seconds": "s"}}
+    if out is not None:  # staged, then put in place together with a manifest
+        batch = _files.Batch()
+        batch.text(out / "study.csv", res.to_csv())
+        batch.json(out / "study.json", data)
+        inputs = {"options": {k: v for k, v in vars(args).items() if k != "json"},
+                  "case_file": None if case.path is None else str(case.path),
+                  "case_name": case.name}
+        _files.finish_run(batch, out, "study", inputs)
+    if args.json:
+        sys.stdout.write(_files.dumps_json(data))
+    else:
+        cols = [c for c in res.columns if c in ("sample", *res.inputs, "U", "f", "kind",
+                                                 "branch", "error")]
+        lines = [f"{case.name}: {len(res.rows)} samples of {args.analysis} on {res.scheduler} "
+                 f"in {res.seconds:.3g} s, {len(res.failed)} failed",
+                 "  ".join(f"{c:>10}" for c in cols)]
+        for r in res.rows:
+            lines.append("  ".join(f"{_fmt(r.get(c)):>10}" for c in cols))
+        if out is not None:
+            lines.append(f"wrote {out / 'study.csv'}, {out / 'study.json'}")
+        print("\n".join(lines))
+    return 0
+
+
+def _fmt(v) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
