@@ -58,7 +58,9 @@ import numpy as np
 
 from indicial import FlutterDerivatives, Section, eigen_flutter, presets
 from indicial.aero.conventions import to_scanlan
-from indicial.identify.core import _check_onset, fit_general, fit_indicial
+from indicial.identify.general import fit_general
+from indicial.identify.guarantees import _check_onset
+from indicial.identify.paper import fit_indicial
 
 TARGET = 2.0  # s, median (issue 4)
 #: issue 11's extended one-group model: the paper's four terms (one slope each), one

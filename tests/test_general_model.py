@@ -231,7 +231,7 @@ def test_lin_fitted_to_the_streamlined_model_predicts_its_onset():
     """Issue 6: Lin's formulation fitted (identify.fit_load_model, all eight derivatives)
     to the derivatives of the paper's Tables 2-3 model predicts its flutter onset within
     2 % (measured: the fit recovers the exact equivalent, onset equal to ~1e-14)."""
-    from indicial.identify.core import fit_load_model
+    from indicial.identify.general import fit_load_model
 
     c = presets.CASES["streamlined"]
     build = _lin_builder(c.model.CL_slope, c.model.CM_slope, (1, 1, 1, 1))
@@ -250,7 +250,7 @@ def test_lin_fitted_to_the_streamlined_model_predicts_its_onset():
 def test_lin_fitted_to_the_two_group_bluff_model_from_random_starts():
     """Tables 8-9 (two groups for the moment): Lin with two groups in phi_My, phi_Ma,
     fitted from six seeded random starts, predicts the onset within 2 %."""
-    from indicial.identify.core import fit_load_model
+    from indicial.identify.general import fit_load_model
 
     c = presets.CASES["bluff-2"]
     groups = (1, 1, 2, 2)

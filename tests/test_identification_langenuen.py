@@ -13,7 +13,8 @@ import pytest
 
 from indicial import Section, eigen_flutter
 from indicial.aero.conventions import to_scanlan
-from indicial.identify.core import compare_groups, fit_indicial
+from indicial.identify.paper import fit_indicial
+from indicial.identify.selection import compare_groups
 
 from .conftest import ntnu_series
 

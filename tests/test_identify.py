@@ -29,7 +29,9 @@ from indicial import (
     wagner,
 )
 from indicial.aero.conventions import to_scanlan
-from indicial.identify.core import FUNCTIONS, compare_groups, fit_indicial, fit_load_model
+from indicial.identify.general import fit_load_model
+from indicial.identify.paper import FUNCTIONS, fit_indicial
+from indicial.identify.selection import compare_groups
 
 from .conftest import ntnu_series
 
@@ -466,7 +468,8 @@ def test_separable_jacobian_matches_central_differences():
     """The Golub-Pereyra Jacobian of the projected residual (identify._Separable)
     against central differences of the residual itself, step 1e-6 in log b, on noisy
     data (5 %) so that the residual, and its second term, are not zero."""
-    from indicial.identify.core import _groups, _Layout, _scales, _Separable
+    from indicial.identify.paper import _groups, _Layout, _Separable
+    from indicial.identify.separable import _scales
 
     U = np.linspace(1.0, 20.0, 12)
     d = presets.BLUFF_MODEL_2.derivatives(U).as_array()
@@ -493,7 +496,7 @@ def test_onset_sensitivity_matches_finite_differences():
     every reduced velocity); the p-k onsets at rtol 1e-10. Tables 8-9 (the deck whose
     onset depends most on the moment derivatives); the streamlined deck is the
     doctest of onset_sensitivity."""
-    from indicial.identify.core import onset_sensitivity
+    from indicial.identify.sensitivity import onset_sensitivity
 
     section, model = CASES["bluff-2"]
     U = np.linspace(1.0, 20.0, 20)
@@ -551,7 +554,7 @@ def test_a_static_divergence_below_the_flutter_onset_is_flagged():
     (quasi-steady moment q B^2 CM' Phi(inf) alpha against the torsional stiffness),
     7.42 m/s, below the flutter onset of 15.25 m/s (model.md). p-k on the original
     derivatives finds flutter; the check flags the model's onset."""
-    from indicial.identify.core import _check_onset
+    from indicial.identify.guarantees import _check_onset
 
     section, model = CASES["streamlined"]
     phi = IndicialFunction(model.moment_torsion.terms + ((19.0, 1e-3),), a0=20.0)
@@ -591,7 +594,7 @@ def test_flutter_weights_follow_the_sensitivity():
     """flutter_weights is |dU/dX_j| s_j (largest 1, floor 0.05) times a bell around the
     flutter reduced velocity: the derivative with the largest |dU/dX_j| s_j, computed
     here from onset_sensitivity, gets weight 1 at the point nearest U_red,c."""
-    from indicial.identify.core import flutter_weights, onset_sensitivity
+    from indicial.identify.sensitivity import flutter_weights, onset_sensitivity
 
     section, model = CASES["bluff-2"]
     data = model.derivatives(np.linspace(1.0, 20.0, 16))
@@ -651,7 +654,7 @@ def test_general_fit_recovers_a_model_of_its_form():
     terms, memoryless and rate coefficients: every coefficient comes back, and with it
     the state-space onset (flutter_onset of the original model on the B/D = 12.5
     section)."""
-    from indicial.identify.core import fit_general
+    from indicial.identify.general import fit_general
 
     true = extended_model()
     data = true.derivatives(np.linspace(1.0, 20.0, 16))
@@ -673,7 +676,7 @@ def test_general_fit_of_the_papers_form_matches_fit_indicial():
     """The paper's model is fit_general's four terms with the slopes of each force
     tied: fitted to a one-group model of the paper (Tables 2-3), whose terms share
     their slopes, both fitters reproduce the derivatives and the onset."""
-    from indicial.identify.core import fit_general
+    from indicial.identify.general import fit_general
 
     section, model = CASES["streamlined"]
     data = model.derivatives(np.linspace(1.0, 20.0, 16))
@@ -700,7 +703,7 @@ def test_general_fit_of_the_papers_form_matches_fit_indicial():
     ],
 )
 def test_general_fit_bad_input(kwargs, match):
-    from indicial.identify.core import fit_general
+    from indicial.identify.general import fit_general
 
     data = presets.STREAMLINED_MODEL.derivatives(np.linspace(1.0, 20.0, 12))
     with pytest.raises(ValueError, match=match):
@@ -714,7 +717,7 @@ def test_general_fit_with_3_percent_noise(seed):
     ones than the noise, and the onset on the B/D = 12.5 section stays within 2 % of
     the original model's: its static divergence at sqrt(2 k_alpha / (rho B^2 CM'))
     with CM' = 1.4, Phi(inf) = 1 (28.6 m/s)."""
-    from indicial.identify.core import fit_general
+    from indicial.identify.general import fit_general
 
     true = extended_model()
     section = presets.STREAMLINED_SECTION
@@ -734,7 +737,7 @@ def test_general_fit_that_flutters_where_the_data_do_not_is_flagged():
     torsion branch at 4.6 m/s (measured), far below the true model's onset (its
     divergence at 28.6 m/s); p-k on the noisy data finds no instability up to 44 m/s.
     Fitted for the section, the check flags that onset instead of reporting it."""
-    from indicial.identify.core import fit_general
+    from indicial.identify.general import fit_general
 
     true = extended_model()
     section = presets.STREAMLINED_SECTION
@@ -754,7 +757,7 @@ def test_compare_groups_never_recommends_a_flagged_candidate():
     the moment reproduce p-k on the data (7.18 m/s) and are recommended; marked as
     flagged, they are passed over for the closest unflagged candidate (one group, far
     off, and said so); with every candidate flagged, nothing is recommended."""
-    from indicial.identify.core import GroupChoice, _recommend
+    from indicial.identify.selection import GroupChoice, _recommend
 
     section, model = CASES["bluff-2"]
     data = model.derivatives(np.linspace(1.0, 20.0, 16))
@@ -777,7 +780,7 @@ def test_general_fit_onset_std_matches_the_scatter_over_noisy_fits():
     independently noisy Tables 2-3 data (3 % of each RMS, seeds 0-9), four terms of one
     group each with their own slopes, fitted for the section. Measured over seeds
     0-15: spread 0.20 m/s, predicted median 0.18 m/s."""
-    from indicial.identify.core import fit_general
+    from indicial.identify.general import fit_general
 
     section, model = CASES["streamlined"]
     terms = {(f, i): 1 for f in ("lift", "moment") for i in ("heave_velocity", "torsion")}

@@ -878,7 +878,8 @@ def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
 def run_fit(args: argparse.Namespace) -> int:
     from .._support import files as _files
     from ..cases.sections import case_toml
-    from ..identify.core import compare_groups, fit_indicial
+    from ..identify.paper import fit_indicial
+    from ..identify.selection import compare_groups
     from ..cases.derivative_csv import read_flutter_derivatives
     from ..plotting import plot_derivatives
 

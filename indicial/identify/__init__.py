@@ -4,21 +4,27 @@ The paper's four indicial functions (:func:`fit_indicial`), the general model
 (:func:`fit_general`, :func:`fit_load_model`) and the rational (Roger) form
 (:func:`fit_rational`); the onset's sensitivity to the data and the weights it gives;
 the choice of the number of exponential groups (:func:`compare_groups`).
+
+Modules: ``result`` (:class:`FitResult`), ``separable`` (the separable least squares
+the fits share), ``paper`` (:func:`fit_indicial`), ``general`` (:func:`fit_general`,
+:func:`fit_load_model`), ``guarantees`` (the onset checked against p-k on the data),
+``sensitivity`` (:func:`onset_sensitivity`, :func:`flutter_weights`), ``selection``
+(:func:`compare_groups`), ``rational`` (:func:`fit_rational`).
 """
 
 from .._support.lazy import exports
 
 _NAMES = {
-    "FitResult": "core",
-    "fit_load_model": "core",
-    "fit_indicial": "core",
-    "fit_general": "core",
-    "OnsetSensitivity": "core",
-    "onset_sensitivity": "core",
-    "flutter_weights": "core",
-    "GroupChoice": "core",
-    "GroupComparison": "core",
-    "compare_groups": "core",
+    "FitResult": "result",
+    "fit_load_model": "general",
+    "fit_indicial": "paper",
+    "fit_general": "general",
+    "OnsetSensitivity": "sensitivity",
+    "onset_sensitivity": "sensitivity",
+    "flutter_weights": "sensitivity",
+    "GroupChoice": "selection",
+    "GroupComparison": "selection",
+    "compare_groups": "selection",
     "RationalFit": "rational",
     "fit_rational": "rational",
 }

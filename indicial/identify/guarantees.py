@@ -1,0 +1,258 @@
+"""What a fit for a structure guarantees: its onset checked against p-k on the data.
+
+Given a section and an air density, a fit serves that structure's flutter onset: p-k on
+the data (:func:`indicial.eigen_flutter`) is the reference, the data's onset
+sensitivity gives the flutter weights (:mod:`indicial.identify.sensitivity`), and the
+fitted model's own state-space onset (:func:`indicial.flutter_onset`) must be of the
+same kind, on the same branch and within 10 % of the frequency of the reference
+(:func:`_check_onset`; a static divergence is compared with the data's quasi-steady
+one, which p-k cannot see). :func:`_prepare` is the set-up the separable fits share
+(weights, bounds of the decay rates, screening grid, the reference and the check),
+:func:`_attach_check` puts the check's outcome and the onset's linearised standard
+deviation (:func:`_sandwich_std`) into the :class:`FitResult`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .._support import checks as _checks
+from ..aero.derivatives import FlutterDerivatives
+from .result import FitResult
+from .sensitivity import OnsetSensitivity, flutter_weights, onset_sensitivity
+from .separable import (
+    _B_BELOW,
+    _check_rate_range,
+    _grid,
+    _rate_span,
+    _scales,
+    _weights,
+)
+
+#: largest relative difference of the model's flutter frequency from p-k on the data
+_FREQUENCY_TOLERANCE = 0.1
+
+
+def _check_structure(section, rho, U_range):
+    """``(U_min, U_max)`` of the checks, or ``None`` without a structure."""
+    from ..structure.section import Section
+
+    if section is None and rho is None:
+        if U_range is not None:
+            raise ValueError("U_range needs section and rho (it is the range of their "
+                             f"flutter analysis), got U_range = {U_range!r} alone")
+        return None
+    if section is None or rho is None:
+        raise ValueError(
+            f"section and rho must be given together (the fit then serves that "
+            f"structure's onset) or not at all, got section = {section!r}, rho = {rho!r}"
+        )
+    if not isinstance(section, Section):
+        raise ValueError(f"section must be a Section, got {type(section).__name__}")
+    _checks.positive("rho", rho)
+    if U_range is None:
+        return None, None
+    try:
+        lo, hi = U_range
+    except (TypeError, ValueError):
+        raise ValueError(f"U_range must be a pair (U_min, U_max) [m/s], got {U_range!r}") from None
+    lo, hi = _checks.positive("U_range[0]", lo), _checks.positive("U_range[1]", hi)
+    if lo >= hi:
+        raise ValueError(f"U_range must be increasing, got {U_range!r}")
+    return lo, hi
+
+
+def _for_structure(structure, section, data_fd, rho, w, k_min, flutter_weighting):
+    """What a fit for a structure needs: p-k on the data, the onset's sensitivity, the
+    flutter weights and the lowest decay rate (which reaches the flutter frequency also
+    where it is outside the data). ``(reference, sensitivity, w, k_min, note)``."""
+    if structure is None:
+        return None, None, w, k_min, ""
+    from ..analysis.flutter import eigen_flutter
+
+    U_min, U_max = structure
+    reference = eigen_flutter(section, data_fd, rho, U_min=U_min, U_max=U_max)
+    sensitivity, note = None, ""
+    if reference.found and reference.kind == "flutter":
+        sensitivity = onset_sensitivity(section, data_fd, rho, reference)
+        k_min = min(k_min, np.pi / sensitivity.U_red)
+        if flutter_weighting:
+            w = w * flutter_weights(section, data_fd, rho, reference)
+    elif flutter_weighting:
+        note = (f"; fitted without flutter weights: p-k on the data finds no flutter "
+                f"onset ({reference.message})")
+    return reference, sensitivity, w, k_min, note
+
+
+@dataclass
+class _Setup:
+    """What the separable fits need besides the model: ``w`` the weights (times the
+    flutter weights), ``factor`` the weights over the data's scales, the bounds
+    ``log_lo``, ``log_hi`` of ``log b`` and the screening ``grid``; with a structure
+    its ``reference`` (p-k on the data), ``sensitivity``, ``accept`` (the check of a
+    model's onset) and ``note`` (for the message)."""
+
+    w: np.ndarray
+    factor: np.ndarray
+    log_lo: float
+    log_hi: float
+    grid: np.ndarray
+    structure: tuple | None = None
+    reference: object = None
+    sensitivity: OnsetSensitivity | None = None
+    accept: object = None
+    note: str = ""
+
+
+def _prepare(data_fd: FlutterDerivatives, weights, b_bounds, seed, section, rho, U_range,
+             flutter_weighting) -> _Setup:
+    """Check the options shared by :func:`fit_indicial` and :func:`fit_general` (in
+    this order: ``b_bounds``, ``weights``, the structure) and set up their fit: the
+    default ``b_bounds`` is ``(k_min / 3, 100 k_max)``, the screening grid spans
+    ``[k_min / 3, 3 k_max]`` (``k = pi / U_red``; ``k_min`` lowered to the flutter
+    reduced frequency of p-k on the data when that lies below the data)."""
+    U_red = data_fd.U_red
+    k = np.pi / U_red
+    k_min, k_max = float(k.min()), float(k.max())
+    if b_bounds is not None:
+        b_lo, b_hi = _check_rate_range("b_bounds", b_bounds)
+    w = _weights(weights, U_red.size)
+    structure = _check_structure(section, rho, U_range)
+    reference, sensitivity, w, k_min, note = _for_structure(
+        structure, section, data_fd, rho, w, k_min, flutter_weighting)
+    accept = None
+    if structure is not None:
+        U_max = structure[1]
+
+        def accept(model):
+            return _check_onset(section, rho, model, reference, U_max, data_fd)
+
+    if b_bounds is None:
+        b_lo, b_hi = k_min / _B_BELOW, 100.0 * k_max
+    log_lo, log_hi = np.log(b_lo), np.log(b_hi)
+    grid = _grid(seed, log_lo, log_hi, tuple(np.log(_rate_span(k_min, k_max))))
+    factor = w / _scales(data_fd.as_array())[:, None]
+    return _Setup(w, factor, log_lo, log_hi, grid, structure, reference, sensitivity,
+                  accept, note)
+
+
+def _attach_check(fit: FitResult, setup: _Setup, verdict, onset_std, note: str = "") -> FitResult:
+    """``fit`` with the check of its onset (``verdict = (onset, flags)`` of
+    ``setup.accept``), and ``onset_std(U_red)`` of a flutter onset at ``U_red`` when
+    the data have a sensitivity; unchanged without a structure. ``note`` and the
+    flags are added to the message."""
+    if setup.structure is None:
+        return fit
+    onset, flags = verdict
+    std = None
+    if setup.sensitivity is not None and onset.found and onset.kind == "flutter":
+        std = onset_std(onset.U_red)
+    return replace(fit, onset=onset, reference=setup.reference, onset_flags=flags,
+                   onset_std=std, sensitivity=setup.sensitivity,
+                   message=fit.message + note + "".join(f"; {f}" for f in flags))
+
+
+def _quasi_steady_divergence(section, rho, data) -> float | None:
+    """Torsional divergence speed ``sqrt(2 k_alpha / (rho B^2 CM'))`` [m/s] of the data's
+    quasi-steady moment slope (``CM_from_A3`` of :func:`quasi_steady_slopes`: the
+    static moment is ``q B^2 CM' alpha``, the heave velocity does not enter), or
+    ``None`` when that slope is not positive (no divergence)."""
+    from ..aero.conventions import quasi_steady_slopes
+
+    CM = quasi_steady_slopes(data).CM_from_A3
+    if not np.isfinite(CM) or CM <= 0:
+        return None
+    return float(np.sqrt(2.0 * section.stiffness_matrix[1, 1] / (rho * section.B**2 * CM)))
+
+
+def _check_onset(section, rho, model, reference, U_max, data=None):
+    """The model's state-space onset and why it disagrees with p-k on the data.
+
+    p-k on tabulated derivatives cannot see a static divergence (it needs ``U_red ->
+    inf``): a model divergence within 10 % of the data's quasi-steady divergence speed
+    (:func:`_quasi_steady_divergence`, when ``data`` are given) is the data's, not
+    flagged, whatever p-k found above it.
+    """
+    from ..analysis.flutter import flutter_onset
+
+    onset = flutter_onset(section, model, rho, U_max=U_max)
+    ref, flags = reference, []
+    lo, hi = ref.U_range
+    what = _describe(onset) if onset.found else ""
+    if onset.found and onset.kind == "divergence" and data is not None:
+        U_qs = _quasi_steady_divergence(section, rho, data)
+        if U_qs is not None and abs(onset.U / U_qs - 1.0) <= _FREQUENCY_TOLERANCE:
+            if not (ref.found and ref.U < onset.U):
+                return onset, ()
+    if ref.found:
+        said = f"p-k on the data: {_describe(ref)}"
+        if not onset.found:
+            flags.append(f"the model finds no instability up to {onset.U_range[1]:.4g} m/s; "
+                         f"{said}")
+        elif onset.kind != ref.kind:
+            flags.append(f"the model's onset is {what}; {said}")
+        elif onset.kind == "flutter":
+            if onset.branch != ref.branch:
+                flags.append(f"wrong branch: the model's onset is {what}; {said}")
+            if abs(onset.f / ref.f - 1.0) > _FREQUENCY_TOLERANCE:
+                flags.append(f"wrong frequency (more than {_FREQUENCY_TOLERANCE:.0%} off): "
+                             f"the model's onset is {what}; {said}")
+    elif onset.found and onset.U <= hi and onset.branch not in _unstable_branches(ref):
+        where = (f"below {lo:.4g} m/s, the lowest wind speed p-k on the data searched"
+                 if onset.U < lo else f"where p-k on the data finds none in [{lo:.4g}, "
+                 f"{hi:.4g}] m/s")
+        flags.append(f"an instability the data do not show: {what}, {where}")
+    return onset, tuple(flags)
+
+
+def _describe(onset) -> str:
+    """``"flutter of the torsion branch at 86.1 m/s, 0.258 Hz"`` or ``"static
+    divergence at 7.42 m/s"`` (a zero-frequency instability belongs to no flutter
+    branch, whatever branch the tracking names)."""
+    if onset.kind == "divergence":
+        return f"static divergence at {onset.U:.4g} m/s"
+    return f"{onset.kind} of the {onset.branch} branch at {onset.U:.4g} m/s, {onset.f:.4g} Hz"
+
+
+def _unstable_branches(reference) -> set:
+    """Branches with negative damping somewhere in the searched range of a p-k
+    analysis that found no onset (e.g. one already unstable at the lowest wind speed
+    searched)."""
+    sweep = getattr(reference, "sweep", None)
+    if sweep is None:
+        return set()
+    lo, hi = reference.U_range
+    inside = (np.asarray(sweep.U) >= lo) & (np.asarray(sweep.U) <= hi)
+    damping = np.asarray(sweep.damping, dtype=float)[:, inside]
+    return {name for name, d in zip(sweep.branches, damping)
+            if np.isfinite(d).any() and np.nanmin(d) < 0}
+
+
+def _sandwich_std(J, r, wv, g):
+    """``sqrt(g^T C g)`` with the weighted fit's parameter covariance ``C``.
+
+    With weights ``w`` the parameters' covariance is the sandwich
+    ``A^+ (J^T W^2 R^2 W^2 J) A^+``, ``A = J^T W^2 J``, of the scaled (unweighted)
+    Jacobian ``J`` and the scaled residuals over one minus their leverage,
+    ``R = diag(r_i / (1 - h_ii))`` (the heteroscedasticity-consistent form HC3 of
+    MacKinnon & White 1985, doi:10.1016/0304-4076(85)90158-7): each point's scatter
+    is its own residual, so a derivative the weights leave unfitted, whose misfit is
+    not noise, enters only with its small weight. Parameters on a bound are left out
+    by the caller, directions the data do not determine (singular values of ``W J``
+    below ``1e-8`` of the largest) here. ``None`` without more data than parameters.
+    """
+    used = wv > 0
+    if int(used.sum()) - J.shape[1] <= 0:
+        return None
+    WJ = wv[:, None] * J
+    _, S, Vt = np.linalg.svd(WJ, full_matrices=False)
+    kept = S > 1e-8 * S[0] if S.size and S[0] > 0 else np.zeros(S.size, dtype=bool)
+    A_pinv = (Vt[kept].T / S[kept] ** 2) @ Vt[kept]  # (J^T W^2 J)^+
+    # HC3: each point's own residual, over one minus its leverage
+    leverage = np.einsum("ij,jk,ik->i", WJ, A_pinv, WJ)
+    r3 = r / np.maximum(1.0 - leverage, 1e-3)
+    W2J = (wv**2 * r3)[:, None] * J
+    cov = A_pinv @ (W2J.T @ W2J) @ A_pinv
+    return float(np.sqrt(max(g @ cov @ g, 0.0)))
