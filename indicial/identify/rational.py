@@ -40,6 +40,7 @@ from .._support import checks as _checks
 from ..aero.derivatives import ALL_NAMES, ExactDerivatives, FlutterDerivatives
 from ..aero.functions import IndicialFunction
 from ..aero.loads import LoadModel, LoadTerm
+from .separable import _check_rate_range, _lag, _minimise, _rate_span, _weight_map
 
 #: (force, motion) entries: the derivatives (real part, imaginary part) of each, the
 #: sign from Scanlan's lift (down) to the library's (up), and the load model's names.
@@ -94,8 +95,7 @@ def _basis(k, c, b):
     cols = [np.ones_like(ik), ik]
     if c == 2:
         cols.append(ik * ik)
-    cols += [ik / (bj + ik) for bj in b]
-    return np.stack(cols, axis=1)  # (n, ncols)
+    return np.hstack([np.stack(cols, axis=1), _lag(ik, b).T])  # (n, ncols)
 
 
 def _motion(c, K):
@@ -128,6 +128,10 @@ class _Problem:
             A = sign * _motion(c, self.K)[:, None] * _basis(self.k, c, b) / (self.K**2)[:, None]
             M = np.vstack([A.real / s_re, A.imag / s_im])
             y = np.concatenate([re / s_re, im / s_im])
+            # LAPACK's gelsd, not the core's SVD solve (separable._lstsq, whose factors
+            # the exact Jacobian needs): this search differentiates by finite
+            # differences, which turn their rounding into changes of the rates of up
+            # to 1e-7
             x, *_ = np.linalg.lstsq(M, y, rcond=None)
             coefs.append(x)
             res.append(M @ x - y)
@@ -193,11 +197,35 @@ def fit_rational(derivatives, n_lags: int = 2, *, weights=None, decay_range=None
     >>> bool(max(fit.residual.values()) < 1e-6)
     True
     """
-    from scipy.optimize import least_squares
-
     n_lags = _checks.integer("n_lags", n_lags, minimum=0)
     n_starts = _checks.integer("n_starts", n_starts, minimum=1)
     max_nfev = _checks.integer("max_nfev", max_nfev, minimum=1)
+    derivatives, weights, grid = _check_data(derivatives, weights, U_red_range)
+    prob = _Problem(derivatives, weights, grid)
+    n = grid.size
+    if 2 * n <= 3 + n_lags:
+        raise ValueError(
+            f"too few data: {n} reduced velocities give {2 * n} values per force and motion "
+            f"for {3 + n_lags} coefficients; use fewer lags (n_lags = {n_lags})"
+        )
+    k = prob.k
+    if decay_range is None:
+        lo, hi = _rate_span(float(k.min()), float(k.max()))
+    else:
+        lo, hi = _check_rate_range("decay_range", decay_range)
+    if n_lags == 0:
+        b, converged = np.zeros(0), True
+    else:
+        b, converged = _rates(prob, n_lags, lo, hi, n_starts=n_starts, max_nfev=max_nfev)
+    coefs, _ = prob.solve(b)
+    model = _build(prob, coefs, b)
+    rms, residual = _rational_misfit(prob, model, grid)
+    return RationalFit(model, b, rms, residual, derivatives, converged)
+
+
+def _check_data(derivatives, weights, U_red_range):
+    """The data as :class:`FlutterDerivatives`, the weights as a checked mapping and the
+    reduced velocities to fit, or a ValueError."""
     if isinstance(derivatives, ExactDerivatives):
         derivatives = derivatives.at(np.geomspace(1.0, 40.0, 40))
     if not isinstance(derivatives, FlutterDerivatives):
@@ -205,13 +233,7 @@ def fit_rational(derivatives, n_lags: int = 2, *, weights=None, decay_range=None
             f"derivatives must be FlutterDerivatives or ExactDerivatives, got "
             f"{type(derivatives).__name__}"
         )
-    weights = {} if weights is None else dict(weights)
-    unknown = sorted(set(weights) - set(ALL_NAMES))
-    if unknown:
-        raise ValueError(f"weights has unknown derivatives {unknown}; valid: "
-                         f"{', '.join(ALL_NAMES)}")
-    for key, w in weights.items():
-        _checks.non_negative(f"weights[{key!r}]", w)
+    weights = _weight_map({} if weights is None else dict(weights), ALL_NAMES)
     grid = derivatives.U_red
     if U_red_range is not None:
         a, z = (_checks.positive("U_red_range[0]", U_red_range[0]),
@@ -222,67 +244,56 @@ def fit_rational(derivatives, n_lags: int = 2, *, weights=None, decay_range=None
                 f"U_red_range = {U_red_range!r} holds {grid.size} of the data's points "
                 f"(range {derivatives.U_red_range}); need at least 2"
             )
-    prob = _Problem(derivatives, weights, grid)
-    n = grid.size
-    if 2 * n <= 3 + n_lags:
+    return derivatives, weights, grid
+
+
+def _rates(prob: _Problem, n_lags: int, lo: float, hi: float, *, n_starts: int,
+           max_nfev: int):
+    """The shared decay rates in ``[lo, hi]`` of least misfit, and whether the search
+    converged. The search variables ``theta = (log(b_1 / lo), log(b_2 / b_1) - log 1.5,
+    ...) >= 0`` keep the rates apart; of ``n_starts`` starts (evenly spread, then
+    random with seed 0) the one of least misfit is searched."""
+    gap = np.log(_SPREAD)
+    span = np.log(hi) - np.log(lo)
+    if (n_lags - 1) * gap >= span:
         raise ValueError(
-            f"too few data: {n} reduced velocities give {2 * n} values per force and motion "
-            f"for {3 + n_lags} coefficients; use fewer lags (n_lags = {n_lags})"
+            f"n_lags = {n_lags} rates 1.5x apart do not fit in decay_range "
+            f"[{lo:.4g}, {hi:.4g}]; use fewer lags or a wider range"
         )
-    k = prob.k
-    if decay_range is None:
-        lo, hi = float(k.min()) / 3, 3 * float(k.max())
-    else:
-        lo, hi = (_checks.positive("decay_range[0]", decay_range[0]),
-                  _checks.positive("decay_range[1]", decay_range[1]))
-        if lo >= hi:
-            raise ValueError(f"decay_range must be increasing, got {decay_range!r}")
 
-    if n_lags == 0:
-        b = np.zeros(0)
-        converged = True
-    else:
-        # theta = (log b_1, log(b_2/b_1) - log 1.5, ...) >= 0 keeps the rates apart
-        gap = np.log(_SPREAD)
-        span = np.log(hi) - np.log(lo)
-        if (n_lags - 1) * gap >= span:
-            raise ValueError(
-                f"n_lags = {n_lags} rates 1.5x apart do not fit in decay_range "
-                f"[{lo:.4g}, {hi:.4g}]; use fewer lags or a wider range"
-            )
+    def rates(theta):
+        return np.exp(np.log(lo) + np.cumsum(np.concatenate([[theta[0]], theta[1:] + gap])))
 
-        def rates(theta):
-            return np.exp(np.log(lo) + np.cumsum(np.concatenate([[theta[0]], theta[1:] + gap])))
+    def residual(theta):
+        return prob.solve(rates(theta))[1]
 
-        def residual(theta):
-            return prob.solve(rates(theta))[1]
+    rng = np.random.default_rng(0)
+    free = span - (n_lags - 1) * gap
+    starts = []
+    for s in range(n_starts):
+        u = np.sort(rng.uniform(0, free, n_lags)) if s else \
+            np.linspace(0, free, n_lags + 2)[1:-1]
+        starts.append(np.concatenate([[u[0]], np.diff(u)]))
+    screened = sorted(starts, key=lambda t: float(np.sum(residual(t) ** 2)))
+    upper = np.full(n_lags, free)
+    res = _minimise(residual, np.minimum(screened[0], upper), np.zeros(n_lags), upper,
+                    tol=1e-12, max_nfev=max_nfev, x_scale=1.0)
+    b = rates(res.x)
+    return b, bool(res.status > 0) and b[-1] <= hi * (1 + 1e-12)
 
-        rng = np.random.default_rng(0)
-        free = span - (n_lags - 1) * gap
-        starts = []
-        for s in range(n_starts):
-            u = np.sort(rng.uniform(0, free, n_lags)) if s else \
-                np.linspace(0, free, n_lags + 2)[1:-1]
-            starts.append(np.concatenate([[u[0]], np.diff(u)]))
-        screened = sorted(starts, key=lambda t: float(np.sum(residual(t) ** 2)))
-        upper = np.full(n_lags, free)
-        res = least_squares(residual, np.minimum(screened[0], upper),
-                            bounds=(np.zeros(n_lags), upper), max_nfev=max_nfev,
-                            x_scale=1.0, ftol=1e-12, xtol=1e-12, gtol=1e-12)
-        b = rates(res.x)
-        converged = bool(res.status > 0) and b[-1] <= hi * (1 + 1e-12)
-    coefs, _ = prob.solve(b)
-    model = _build(prob, coefs, b)
+
+def _rational_misfit(prob: _Problem, model: LoadModel, grid) -> tuple[dict, dict]:
+    """``(rms, residual)`` of :class:`RationalFit` over the derivatives with data."""
     implied = dict(zip(ALL_NAMES, model.derivative_values_all(grid)))
-    rms, residual_ = {}, {}
+    rms, residual = {}, {}
     for name in ALL_NAMES:
         data = prob.values[name]
         if not np.any(data):
             continue
         err = implied[name] - data
         rms[name] = float(np.sqrt(np.mean(err**2)))
-        residual_[name] = rms[name] / _scale(data)
-    return RationalFit(model, b, rms, residual_, derivatives, converged)
+        residual[name] = rms[name] / _scale(data)
+    return rms, residual
 
 
 def _build(prob: _Problem, coefs, b) -> LoadModel:
