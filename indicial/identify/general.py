@@ -285,7 +285,6 @@ class _GeneralSeparable(_Projection):
         self.ik = 1j * np.pi / U_red
         self.n = U_red.size
         self.fac = factor[rows]
-        self.extra = 0
         h = _FORCES_2D.index(force)
         self.maps = {}
         for (f, inp) in spec.pairs(force):
