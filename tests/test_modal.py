@@ -348,7 +348,7 @@ def test_derivatives_that_cover_no_wind_speed_of_every_branch():
 def test_whole_sweep_and_stepwise_tracking_agree():
     """The tracking of the whole sweep at once (small systems) and one step at a time
     (large ones) follow the same branches."""
-    import indicial.analysis.flutter as F
+    import indicial.analysis.tracking as F
     from indicial import thin_airfoil
 
     rng = np.random.default_rng(5)

@@ -2,8 +2,11 @@
 
 * :mod:`~indicial.analysis.statespace`: the section (or bridge) and its aerodynamic
   states as one LTI system;
-* :mod:`~indicial.analysis.flutter`: the onset from the eigenvalues of ``A(U)`` and by p-k;
-  :mod:`~indicial.analysis.continuation` follows branches on large systems;
+* :mod:`~indicial.analysis.flutter`: the onset from the eigenvalues of ``A(U)``;
+  :mod:`~indicial.analysis.pk`: the p-k analysis with flutter derivatives;
+  :mod:`~indicial.analysis.tracking` follows branches by their eigenvectors and
+  :mod:`~indicial.analysis.continuation` by continuation on large systems;
+  :mod:`~indicial.analysis.flutter_results`: their results;
 * :mod:`~indicial.analysis.response`: the recursive time response (O(1) memory a step);
   :mod:`~indicial.analysis.history`: the paper's full-history convolution, the reference;
 * :mod:`~indicial.analysis.records`: time records; :mod:`~indicial.analysis.postprocess`:
@@ -17,10 +20,10 @@ _NAMES = {
     "assemble": "statespace",
     "state_space": "statespace",
     "finite_A": "statespace",
-    "FlutterSweep": "flutter",
-    "FlutterResult": "flutter",
+    "FlutterSweep": "flutter_results",
+    "FlutterResult": "flutter_results",
     "flutter_onset": "flutter",
-    "eigen_flutter": "flutter",
+    "eigen_flutter": "pk",
     "simulate": "response",
     "stream": "response",
     "discretise": "response",

@@ -34,7 +34,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from .flutter import _NOISE  # a mode grows when its damping ratio is below -_NOISE
+from .._support import threads as _threads
+
+from .flutter_results import (
+    _NOISE,
+    FlutterResult,
+    FlutterSweep,
+    _growth,
+    _mode,
+    _normalised,
+    _not_found,
+    _participation,
+)
 
 #: State count from which flutter_onset follows eigenpairs instead of the dense sweep.
 MIN_STATES = 40
@@ -228,25 +239,14 @@ def _predicted_crossing(br: _Branch) -> float:
     return br.U[-1] + z1 / -slope if slope < 0 else np.inf
 
 
-def _growth(lam, noise: float = _NOISE) -> float:
-    mag = np.abs(lam)
-    ratio = np.where(mag > 0, lam.real / np.where(mag > 0, mag, 1.0), 0.0)
-    return float(ratio.max()) - noise
-
-
 def onset(st, asm, U_max: float, n_grid: int, rtol: float, track: bool):
     """The flutter onset by continuation, checked by dense eigenvalues; None to fall back."""
-    from .._support import threads as _threads
-
     with _threads.limited():
         return _onset(st, asm, U_max, n_grid, rtol, track)
 
 
 def _onset(st, asm, U_max, n_grid, rtol, track):
-    from scipy.optimize import brentq
-
-    from .flutter import FlutterResult, FlutterSweep, _mode, _normalised, _participation
-
+    """:func:`onset` without the BLAS limit."""
     sp = Structured(asm)
     if not sp.ok:
         return None
@@ -257,76 +257,33 @@ def _onset(st, asm, U_max, n_grid, rtol, track):
     branches = [_Branch(lam0[b], q0[:, b]) for b in range(N)]
     h0 = U_max / max(n_grid, 10) * 2
     h_max = U_max / 12
-    best_hi = U_max
-    # the branches likely to cross first go first, so that the others stop there
-    for br in branches:
-        if _follow(sp, br, h0, h0, h0, stop_at_crossing=True) == "lost":
-            return None
-    for br in sorted(branches, key=_predicted_crossing):
-        if br.U[-1] < best_hi and br.crossed is None:
-            if _follow(sp, br, best_hi, h0, h_max, stop_at_crossing=True) == "lost":
-                return None
-        if br.crossed is not None:
-            if br.crossed <= 1:
-                return None  # unstable from the first step: the dense path handles it
-            best_hi = min(best_hi, br.U[br.crossed])
-
-    def eig_growth(u, noise=_NOISE):
-        return _growth(np.linalg.eigvals(asm.A(u)), noise)
-
+    if not _follow_to_crossings(sp, branches, U_max, h0, h_max):
+        return None
     U_grid = np.linspace(U_max / n_grid, U_max, n_grid)
     sweep = FlutterSweep(U=U_grid, frequency=np.full((N, n_grid), np.nan),
                          damping=np.full((N, n_grid), np.nan), branches=st.branches)
 
     crossing = [(br.U[br.crossed], b) for b, br in enumerate(branches) if br.crossed is not None]
     if not crossing:
-        if eig_growth(U_max) > 0:
+        if _growth(np.linalg.eigvals(asm.A(U_max))) > 0:
             return None
         if track:
             sweep = _sweep(sp, branches, U_grid, U_max, h0, h_max, st)
-        return FlutterResult(False, None, None, None, None, None, None, None, None,
-                             "state-space", (0.0, U_max), sweep,
-                             f"no eigenvalue crosses into the right half plane for U <= "
-                             f"{U_max:g} m/s")
+        return _not_found("state-space", (0.0, U_max), sweep,
+                          f"no eigenvalue crosses into the right half plane for U <= "
+                          f"{U_max:g} m/s")
     best = None
     for U_hi, b in sorted(crossing):
         if best is not None and U_hi > best[0] * (1 + 1e-9) and \
                 branches[b].U[branches[b].crossed - 1] >= best[0]:
             continue
-        br = branches[b]
-        k = br.crossed
-        def lam_at(u, br=br):
-            # from the nearest accepted point of the branch
-            j = int(np.argmin(np.abs(np.array(br.U) - u)))
-            got = sp.newton(sp.parts(u), br.lam[j], br.q[j], tol=1e-13, maxit=12)
-            if got is None:
-                raise _Lost
-            return got
-
-        clean = _ratio(br.lam[k - 1]) < 0  # refine the damping ratio itself
-
-        def g(u, clean=clean):
-            return _ratio(lam_at(u)[0]) - (0.0 if clean else _NOISE)
-
-        try:
-            Uc = brentq(g, br.U[k - 1], br.U[k], xtol=1e-300,
-                        rtol=max(rtol * 1e-2, 4 * np.finfo(float).eps))
-            lam_c, q_c, _ = lam_at(Uc)
-        except (_Lost, ValueError):
+        got = _refine_crossing(sp, branches[b], rtol)
+        if got is None:
             return None
-        if best is None or Uc < best[0]:
-            best = (Uc, b, lam_c, q_c)
+        if best is None or got[0] < best[0]:
+            best = (got[0], b, got[1], got[2])
     Uc, b, lam_c, q = best
-    # the check against the full dense eigenvalues
-    if not (eig_growth(Uc * (1 - rtol), 0.0) <= 0):
-        return None
-    lam_a = np.linalg.eigvals(asm.A(Uc * (1 + rtol)))
-    if not _growth(lam_a, 0.0) > 0:
-        return None
-    mag = np.abs(lam_a)
-    up = lam_a[np.argmax(lam_a.real / np.where(mag > 0, mag, 1.0))]
-    up = complex(up.real, abs(up.imag))
-    if abs(up - lam_c) > 1e-3 * abs(lam_c):
+    if not _dense_check(asm, Uc, lam_c, rtol):
         return None
     if track:  # the sweep: every branch followed on to 1.5 times the onset
         sweep = _sweep(sp, branches, U_grid, min(U_max, 1.5 * Uc), h0, h_max, st)
@@ -342,10 +299,72 @@ def _onset(st, asm, U_max, n_grid, rtol, track):
     )
 
 
+def _follow_to_crossings(sp, branches, U_max, h0, h_max) -> bool:
+    """Follow every branch up to its crossing or the lowest crossing so far.
+
+    The branches likely to cross first go first, so that the others stop there. False
+    where a branch is lost or is unstable from the first step (the dense path then
+    handles it).
+    """
+    best_hi = U_max
+    for br in branches:
+        if _follow(sp, br, h0, h0, h0, stop_at_crossing=True) == "lost":
+            return False
+    for br in sorted(branches, key=_predicted_crossing):
+        if br.U[-1] < best_hi and br.crossed is None:
+            if _follow(sp, br, best_hi, h0, h_max, stop_at_crossing=True) == "lost":
+                return False
+        if br.crossed is not None:
+            if br.crossed <= 1:
+                return False
+            best_hi = min(best_hi, br.U[br.crossed])
+    return True
+
+
+def _refine_crossing(sp, br: _Branch, rtol):
+    """Brent's method on a branch's damping ratio: ``(Uc, lam_c, q_c)`` or None if lost."""
+    from scipy.optimize import brentq
+
+    k = br.crossed
+
+    def lam_at(u):
+        # from the nearest accepted point of the branch
+        j = int(np.argmin(np.abs(np.array(br.U) - u)))
+        got = sp.newton(sp.parts(u), br.lam[j], br.q[j], tol=1e-13, maxit=12)
+        if got is None:
+            raise _Lost
+        return got
+
+    noise = 0.0 if _ratio(br.lam[k - 1]) < 0 else _NOISE  # clean: the damping ratio itself
+
+    def g(u):
+        return _ratio(lam_at(u)[0]) - noise
+
+    try:
+        Uc = brentq(g, br.U[k - 1], br.U[k], xtol=1e-300,
+                    rtol=max(rtol * 1e-2, 4 * np.finfo(float).eps))
+        lam_c, q_c, _ = lam_at(Uc)
+    except (_Lost, ValueError):
+        return None
+    return Uc, lam_c, q_c
+
+
+def _dense_check(asm, Uc, lam_c, rtol) -> bool:
+    """Every eigenvalue of ``A(Uc (1 - rtol))`` stable, the least stable of
+    ``A(Uc (1 + rtol))`` unstable and equal to the followed one ``lam_c``."""
+    if not (_growth(np.linalg.eigvals(asm.A(Uc * (1 - rtol))), 0.0) <= 0):
+        return False
+    lam_a = np.linalg.eigvals(asm.A(Uc * (1 + rtol)))
+    if not _growth(lam_a, 0.0) > 0:
+        return False
+    mag = np.abs(lam_a)
+    up = lam_a[np.argmax(lam_a.real / np.where(mag > 0, mag, 1.0))]
+    up = complex(up.real, abs(up.imag))
+    return not abs(up - lam_c) > 1e-3 * abs(lam_c)
+
+
 def _sweep(sp, branches, U_grid, U_end, h0, h_max, st):
     """Every branch followed up to ``U_end`` and interpolated onto the grid (NaN beyond)."""
-    from .flutter import FlutterSweep
-
     N = len(branches)
     freq = np.full((N, U_grid.size), np.nan)
     damp = np.full((N, U_grid.size), np.nan)

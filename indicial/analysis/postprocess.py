@@ -388,7 +388,7 @@ def time_domain_onset(
     """
     from scipy.optimize import brentq
 
-    from .flutter import _default_U_max
+    from .flutter_results import _default_U_max
     from .response import simulate
 
     if "U" in options:

@@ -344,7 +344,8 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
         If the case cannot support the method (no model for state-space).
     """
     from .._support.memory import check_flutter
-    from ..analysis.flutter import _default_U_max, eigen_flutter, flutter_onset
+    from ..analysis.flutter import eigen_flutter, flutter_onset
+    from ..analysis.flutter_results import _default_U_max
 
     where = case.path or case.name
     method = flutter_method(case, method)

@@ -1070,7 +1070,7 @@ def derivative_frequency_response(structure, derivatives, rho: float, f, U: floa
     aerodynamic matrices keep their values at its end (the quasi-steady limit).
     The inputs are those of :func:`frequency_response`; shape ``(n_f, N, N)``.
     """
-    from ..analysis.flutter import _PK
+    from ..analysis.pk import _PK
 
     st = as_structure(structure)
     U = _checks.positive("U", U)

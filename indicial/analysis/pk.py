@@ -1,0 +1,491 @@
+"""Classical multimode p-k flutter analysis with flutter derivatives.
+
+:func:`eigen_flutter` is the paper's rows (a) and (b) of Tables 4 and 10 on a section,
+and works on any structure: for each wind speed and each branch the equations with the
+flutter derivatives at the branch's own reduced frequency are solved as an eigenvalue
+problem (:class:`_PK`), iterating on that frequency. Branches are followed from their
+still-air modes by their eigenvectors, as in :mod:`indicial.analysis.tracking`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._support import checks as _checks
+from ..aero.derivatives import ExactDerivatives, FlutterDerivatives
+from ..aero.loads import as_load_model
+from ..structure.modal import ModalStructure, as_structure
+from .flutter_results import (
+    _NOISE,
+    FlutterResult,
+    _default_U_max,
+    _mode,
+    _n_grid,
+    _normalised,
+    _not_found,
+    _participation,
+)
+from .tracking import _mac, _sweep_of
+
+
+class _PK:
+    """Multimode p-k iteration with flutter derivatives at each branch's frequency."""
+
+    def __init__(self, st: ModalStructure, derivatives, rho, extrapolate, tol=1e-10,
+                 max_iter=200):
+        self.st = st
+        self.fd = derivatives
+        self.rho = rho
+        self.extrapolate = extrapolate
+        self.tol = tol
+        self.max_iter = max_iter
+        self.Minv = np.linalg.inv(st.mass)
+        self.K = st.stiffness
+        self.C = st.damping
+        self.lo, self.hi = derivatives.U_red_range
+        self.N = st.n_coordinates
+        # modal integrals G[c1, c2] and which are nonzero
+        self.G = np.array([[st.modal_integral(c1, c2) for c2 in range(3)] for c1 in range(3)])
+        self.used = [(c1, c2) for c1 in range(3) for c2 in range(3) if self.G[c1, c2].any()]
+
+    def aero(self, U, omega):
+        """Aerodynamic stiffness and damping (N x N) at U and omega, or (None, U_red)."""
+        B = self.st.B
+        Kr = omega * B / U
+        U_red = 2 * np.pi / Kr
+        if not self.extrapolate and not (self.lo <= U_red <= self.hi):
+            return None, None, U_red
+        (H1, H2, H3, H4, A1, A2, A3, A4, H5, H6, A5, A6,
+         P1, P2, P3, P4, P5, P6) = self.fd.values_all(U_red, extrapolate=True)
+        # per unit length on (p, y, alpha): forces (D, L down, M), Scanlan & Tomko
+        K3 = np.array([[P4, P6, B * P3], [H6, H4, B * H3], [B * A6, B * A4, B * B * A3]])
+        C3 = np.array([[P1, P5, B * P2], [H5, H1, B * H2], [B * A5, B * A1, B * B * A2]])
+        hr = 0.5 * self.rho * B * B
+        Kae = np.zeros((self.N, self.N))
+        Cae = np.zeros((self.N, self.N))
+        for c1, c2 in self.used:
+            Kae += K3[c1, c2] * self.G[c1, c2]
+            Cae += C3[c1, c2] * self.G[c1, c2]
+        return hr * omega * omega * Kae, hr * omega * Cae, U_red
+
+    def matrix(self, U, omega):
+        Kae, Cae, U_red = self.aero(U, omega)
+        if Kae is None:
+            return None, U_red
+        N, Minv = self.N, self.Minv
+        A = np.zeros((2 * N, 2 * N))
+        A[:N, N:] = np.eye(N)
+        A[N:, :N] = -Minv @ (self.K - Kae)
+        A[N:, N:] = -Minv @ (self.C - Cae)
+        return A, U_red
+
+    def solve(self, U, lam_guess, q_guess):
+        """Converged (eigenvalue, q) of the branch like ``(lam_guess, q_guess)`` at U, or None."""
+        omega = abs(lam_guess.imag)
+        target = lam_guess
+        shape = q_guess
+        N = self.N
+        for _ in range(self.max_iter):
+            if not omega > 0:
+                return None
+            A, _ = self.matrix(U, omega)
+            if A is None:
+                return None
+            lam, vec = np.linalg.eig(A)
+            up = np.flatnonzero(lam.imag > 0)
+            if not up.size:
+                return None
+            mac = _mac(shape[:, None], vec[:N, up])[0]
+            dist = np.abs(lam[up] - target) / max(abs(target), 1e-300)
+            j = up[np.argmin((1.0 - mac) + dist)]
+            new = lam[j].imag
+            target, shape = lam[j], vec[:N, j]
+            if abs(new - omega) <= self.tol * omega:
+                return lam[j], vec[:N, j]
+            omega = new
+        return None
+
+    def inside(self, U, lam) -> bool:
+        if U <= 0 or not lam.imag > 0:
+            return False
+        U_red = 2 * np.pi * U / (lam.imag * self.st.B)
+        return self.lo <= U_red <= self.hi
+
+
+def eigen_flutter(
+    structure,
+    derivatives,
+    rho: float,
+    U_min: float | None = None,
+    U_max: float | None = None,
+    *,
+    n_grid: int = 100,
+    rtol: float = 1e-6,
+    extrapolate: bool = False,
+) -> FlutterResult:
+    """Classical multimode eigenvalue (p-k) flutter analysis with flutter derivatives.
+
+    At each wind speed and for each branch, ``M q'' + (C - C_ae) q' + (K - K_ae) q = 0``
+    with the aerodynamic matrices from the derivatives at the branch's own reduced
+    velocity ``U / (f B)`` (integrated over the deck with the structure's mode shapes;
+    all 18 derivatives, those not given are zero) is solved as an eigenvalue problem,
+    iterating until that frequency no longer changes. Branches are followed by their
+    eigenvectors. Flutter is the lowest wind speed where a branch's damping changes
+    sign, refined by Brent's method.
+
+    Parameters
+    ----------
+    structure : Section, Section3 or ModalStructure
+    derivatives : FlutterDerivatives, ExactDerivatives or load model
+        Scanlan & Tomko's convention. A table (:class:`FlutterDerivatives`) is
+        evaluated by its documented interpolation. An
+        :class:`~indicial.ExactDerivatives` (e.g.
+        :func:`~indicial.theodorsen_derivatives`) or a load model
+        (:class:`~indicial.IndicialModel`, :class:`~indicial.LoadModel`, e.g.
+        :func:`~indicial.thin_airfoil`) is evaluated exactly at every reduced
+        velocity the iteration asks for; a load model enters through its
+        :meth:`~indicial.LoadModel.derivative_values_all`, so that the p-k and the
+        state-space onsets of one model are the same number.
+    rho : float
+        Air density [kg/m^3].
+    U_min, U_max : float, optional
+        Range of the search [m/s]. By default, for a table, the range where every
+        branch's reduced velocity lies inside the data (with ``extrapolate``, from
+        near still air); for exact derivatives from near still air. A ``U_min``
+        below the data raises unless ``extrapolate`` is true.
+    n_grid : int, optional
+        Number of wind speeds in the bracketing sweep.
+    rtol : float, optional
+        Relative tolerance on the critical wind speed.
+    extrapolate : bool, optional
+        Allow the derivatives to be extrapolated outside their measured range (by
+        the table's ``extrapolation``).
+
+    Returns
+    -------
+    FlutterResult
+        With ``method = "p-k"`` and ``U_range`` the range actually searched.
+
+    Raises
+    ------
+    ValueError
+        On invalid inputs, a requested ``U_min`` where a branch's reduced velocity
+        lies outside the data, derivatives that cover none of the reduced velocities
+        the branches reach, or exact derivatives (a thin-airfoil model) whose elastic
+        axis is not the structure's ``a``.
+
+    Examples
+    --------
+    Table 4 (a) of the paper, Theodorsen flat plate (19.90 m/s, 6.84 Hz):
+
+    >>> import numpy as np
+    >>> from indicial import eigen_flutter, flat_plate_derivatives, presets
+    >>> fd = flat_plate_derivatives(np.linspace(0.5, 60.0, 600))
+    >>> r = eigen_flutter(presets.STREAMLINED_SECTION, fd, rho=1.25)
+    >>> round(r.U, 2), round(r.f, 2)
+    (20.11, 6.84)
+
+    With the exact closed forms instead of a table (no interpolation):
+
+    >>> from indicial import theodorsen_derivatives
+    >>> r = eigen_flutter(presets.STREAMLINED_SECTION, theodorsen_derivatives(), rho=1.25)
+    >>> round(r.U, 2), round(r.f, 2)
+    (20.11, 6.84)
+    """
+    st, derivatives, rho, n_grid, rtol = _pk_inputs(structure, derivatives, rho, n_grid,
+                                                    rtol, extrapolate)
+    pk = _PK(st, derivatives, rho, extrapolate)
+    free = isinstance(derivatives, ExactDerivatives) or extrapolate
+    U_lo, U_hi = _search_range(st, derivatives, U_min, U_max, free)
+    lam, qv = _from_still_air(pk, st, U_lo, free)
+    U, tracks, shapes = _follow_branches(pk, st, np.linspace(U_lo, U_hi, n_grid), lam, qv,
+                                         U_min is not None)
+    searched = (float(U[0]), float(U[-1])) if U.size else (float(U_lo), float(U_lo))
+    sweep = _sweep_of(st, U, tracks)
+    crossings = _first_crossings(tracks)
+    if (U.size >= 2 and free and U_min is None and U_lo > 1e-6 * U_hi
+            and any(lower is None for _, lower, _ in crossings)):
+        # the physics starts lower than the default search: bracket from below
+        return eigen_flutter(st, derivatives, rho, U_min=U_lo / 100, U_max=U_lo * 1.01,
+                             n_grid=n_grid, rtol=rtol, extrapolate=extrapolate)
+    return _onset_of_sweep(pk, st, U, tracks, shapes, crossings, rtol, searched, sweep)
+
+
+def _pk_inputs(structure, derivatives, rho, n_grid, rtol, extrapolate):
+    """The checked inputs of :func:`eigen_flutter`: ``(st, derivatives, rho, n_grid, rtol)``."""
+    st = as_structure(structure)
+    derivatives = _derivative_source(st, derivatives)
+    rho = _checks.air_density("rho", rho)
+    n_grid = _n_grid(n_grid)
+    rtol = _checks.in_range("rtol", rtol, 1e-12, 0.1)
+    if not isinstance(extrapolate, bool):
+        raise ValueError(f"extrapolate must be True or False, got {extrapolate!r}")
+    return st, derivatives, rho, n_grid, rtol
+
+
+def _search_range(st, derivatives, U_min, U_max, free):
+    """The wind speeds ``(U_lo, U_hi)`` of the p-k search [m/s].
+
+    By default for a table the range where every branch's reduced velocity lies inside
+    the data; from near still air for exact derivatives or with extrapolation (``free``).
+    """
+    lo_red, hi_red = derivatives.U_red_range
+    f_struct = np.abs(st.still_air()[0].imag) / (2 * np.pi)
+    user_min = U_min is not None
+    if user_min:
+        U_lo = _checks.positive("U_min", U_min)
+    elif free:
+        U_lo = 1e-3 * _default_U_max(st)
+    else:
+        U_lo = lo_red * st.B * f_struct.max()
+    if U_max is None:
+        U_hi = _default_U_max(st) if free else hi_red * st.B * f_struct.min()
+    else:
+        U_hi = _checks.positive("U_max", U_max)
+    if U_hi <= U_lo:
+        if user_min:
+            where = f"U_min = {U_lo:g} m/s"
+        elif free:
+            where = f"the default U_min = {U_lo:g} m/s"
+        elif U_max is None:
+            raise ValueError(
+                f"the derivatives ({derivatives.source or 'table'}) cover U_red in "
+                f"[{lo_red:g}, {hi_red:g}], but no wind speed puts every branch inside "
+                f"(still-air frequencies {f_struct.min():.4g}-{f_struct.max():.4g} Hz, "
+                f"B = {st.B:g} m): pass extrapolate=True (the table's extrapolation "
+                f"then applies) or a U_min/U_max range"
+            )
+        else:
+            where = (
+                f"the lowest wind speed the derivatives reach, {U_lo:g} m/s (U_red = "
+                f"{lo_red:g} at the highest structural frequency, {f_struct.max():.4g} Hz)"
+            )
+        raise ValueError(f"U_max = {U_hi:g} m/s must exceed {where}")
+    return U_lo, U_hi
+
+
+def _from_still_air(pk, st, U_lo, free):
+    """Each branch's (eigenvalues, shapes) at ``U_lo``: followed from still air in small
+    steps where the derivatives reach there (``free``), else the still-air modes."""
+    start, q_start = st.still_air()
+    lam = start.copy()
+    qv = q_start.copy()
+    if free:
+        for u in np.linspace(0.0, U_lo, 6)[1:]:
+            for b in range(st.n_coordinates):
+                got = pk.solve(u, lam[b], qv[:, b])
+                if got is not None:
+                    lam[b], qv[:, b] = got
+    return lam, qv
+
+
+def _follow_branches(pk, st, U, lam, qv, user_min):
+    """Every branch over the grid ``U``: ``(U, tracks, shapes)`` where all are valid.
+
+    By default the search starts where every branch is inside the derivatives' range
+    and ends where one leaves it; a branch that cannot be solved (or shares a root with
+    a branch whose shape matches better) is not followed on.
+    """
+    N = st.n_coordinates
+    n_grid = U.size
+    tracks = np.full((N, n_grid), complex(np.nan, np.nan))
+    shapes = np.zeros((N, N, n_grid), complex)
+    first_valid, valid_to = None, n_grid
+    last = [[] for _ in range(N)]
+    alive = np.ones(N, bool)
+    for n, u in enumerate(U):
+        guess = [2 * last[b][-1] - last[b][-2] if len(last[b]) == 2 else lam[b]
+                 for b in range(N)]
+        got = [pk.solve(u, guess[b], qv[:, b]) if alive[b] else None for b in range(N)]
+        missing = [b for b in range(N) if alive[b] and got[b] is None
+                   and not (pk.extrapolate or pk.inside(u, lam[b]))]
+        if missing:
+            if first_valid is None and not user_min:
+                continue  # by default the search starts where every branch is inside
+            if first_valid is None:
+                b = missing[0]
+                _, U_red = pk.matrix(u, abs(lam[b].imag) or 1e-9)
+                raise ValueError(
+                    f"at U_min = {u:g} m/s the {st.branches[b]} branch has U_red = "
+                    f"{U_red:.4g}, outside the derivatives' range [{pk.lo:g}, {pk.hi:g}]; "
+                    f"raise U_min or pass extrapolate=True"
+                )
+            valid_to = n
+            break
+        if first_valid is None:
+            first_valid = n
+        _one_branch_per_root(got, qv, alive)
+        for b in range(N):
+            if got[b] is not None:
+                lam[b], qv[:, b] = got[b]
+                tracks[b, n] = got[b][0]
+                shapes[:, b, n] = got[b][1]
+                last[b] = (last[b] + [got[b][0]])[-2:]
+            else:
+                last[b] = []
+    if first_valid is None:
+        first_valid = valid_to = 0
+    return (U[first_valid:valid_to], tracks[:, first_valid:valid_to],
+            shapes[:, :, first_valid:valid_to])
+
+
+def _one_branch_per_root(got, qv, alive):
+    """Two branches on one root: the one whose shape matches less is not followed on
+    (its ``got`` set to None and ``alive`` to False, in place)."""
+    roots = {}
+    for b in range(len(got)):
+        if got[b] is None:
+            continue
+        key = None
+        for other, lam_o in roots.items():
+            if abs(got[b][0] - lam_o) <= 1e-7 * max(abs(lam_o), 1e-300):
+                key = other
+        if key is not None:
+            keep = b if _mac(qv[:, b:b + 1], got[b][1][:, None])[0, 0] > \
+                _mac(qv[:, key:key + 1], got[key][1][:, None])[0, 0] else key
+            drop = key if keep == b else b
+            got[drop] = None
+            alive[drop] = False
+            roots.pop(key, None)
+            if keep == b:
+                roots[b] = got[b][0]
+            continue
+        roots[b] = got[b][0]
+
+
+def _first_crossings(tracks):
+    """The branches that first grow at the earliest unstable grid point.
+
+    Returns ``(b, lower, i)``: the branch, its last stable grid index before ``i`` (None
+    if none) and ``i``. Each is refined and the lowest onset is the answer (two may cross
+    inside one grid step). Growing is a damping ratio below ``-_NOISE``, as for
+    :func:`~indicial.flutter_onset` (round-off on an undamped double root is not flutter).
+    """
+    re = tracks.real
+    grows = re > _NOISE * np.abs(tracks)
+    first = {}
+    for b in range(tracks.shape[0]):
+        pos = np.flatnonzero(grows[b])
+        if pos.size:
+            i = int(pos[0])
+            stable = np.flatnonzero(np.isfinite(re[b, :i]))
+            first[b] = (int(stable[-1]) if stable.size else None, i)
+    i_min = min((i for _, i in first.values()), default=None)
+    return [(b, lower, i) for b, (lower, i) in first.items() if i == i_min]
+
+
+def _onset_of_sweep(pk, st, U, tracks, shapes, crossings, rtol, searched, sweep):
+    """The result of the p-k search on its sweep: the lowest of the refined
+    ``crossings`` and, for exact derivatives, the static divergence."""
+    names = st.branches
+    if U.size < 2:
+        return _not_found("p-k", searched, sweep, "the derivatives do not cover the reduced "
+                          "velocities of every branch at any wind speed of the search")
+    below = [b for b, lower, _ in crossings if lower is None]
+    if below:
+        return _not_found("p-k", searched, sweep,
+                          f"the {names[below[0]]} branch is already unstable at the lowest "
+                          f"wind speed searched, U = {searched[0]:.4g} m/s; lower U_min to "
+                          f"bracket the onset")
+    exact = isinstance(pk.fd, ExactDerivatives)
+    divergence = _static_divergence(pk, st, pk.rho) if exact else None
+    if divergence is not None and not (searched[0] <= divergence[0] <= searched[1]):
+        divergence = None
+    result = None
+    for b, lower, i in crossings:
+        got = _refine_branch(pk, st, names[b], U[lower], U[i], tracks[b, lower],
+                             shapes[:, b, lower], rtol, searched, sweep)
+        if result is None or (got.found and (not result.found or got.U < result.U)):
+            result = got
+    if divergence is not None and (result is None or not result.found
+                                   or divergence[0] < result.U):
+        U_d, ratio, phase, part, shape = divergence
+        return FlutterResult(
+            True, U_d, 0.0, float("inf"), "divergence", None, ratio, phase, 0j,
+            "p-k", searched, sweep,
+            f"divergence at U = {U_d:.4g} m/s (quasi-steady stiffness of the derivatives' "
+            f"K -> 0 limit), mostly the {names[int(np.argmax(part))]} mode",
+            part, shape,
+        )
+    if result is None:
+        return _not_found("p-k", searched, sweep, f"no branch becomes unstable for U in "
+                          f"[{searched[0]:.4g}, {searched[1]:.4g}] m/s")
+    return result
+
+
+def _refine_branch(pk, st, name, U_lo, U_hi, guess, q_guess, rtol, searched, sweep):
+    """Brent's method on the growth of one p-k branch between two grid points."""
+    from scipy.optimize import brentq
+
+    def growth(u, noise=0.0):
+        got = pk.solve(u, guess, q_guess)
+        if got is None:
+            raise _OutOfRange
+        return got[0].real - noise * abs(got[0])
+
+    try:
+        clean = growth(U_lo) < 0  # the zero of Re p itself, where it is clean
+        Uc = brentq(growth if clean else (lambda u: growth(u, _NOISE)), U_lo, U_hi,
+                    xtol=1e-300, rtol=max(rtol * 1e-2, 4 * np.finfo(float).eps))
+    except _OutOfRange:
+        return _not_found("p-k", searched, sweep, "the p-k iteration left the derivatives' "
+                          "range while refining the onset")
+    lam_c, v = pk.solve(Uc, guess, q_guess)
+    f = lam_c.imag / (2 * np.pi)
+    ratio, phase = _mode(st, v)
+    return FlutterResult(
+        True, float(Uc), float(f), float(Uc / (f * st.B)), "flutter", name,
+        ratio, phase, complex(lam_c), "p-k", searched, sweep,
+        f"flutter of the {name} branch at U = {Uc:.4g} m/s, f = {f:.4g} Hz",
+        _participation(st, v), _normalised(v),
+    )
+
+
+def _static_divergence(pk: _PK, st: ModalStructure, rho):
+    """Lowest U where the quasi-steady stiffness ``K - K_ae(K -> 0)`` becomes singular.
+
+    ``K_ae = U^2 Q`` with ``Q`` the K -> 0 limit of the aerodynamic stiffness (taken at
+    ``U_red = 1e7``). Returns ``(U, |y/alpha|, phase, participation)`` or None.
+    """
+    from scipy.linalg import eig
+
+    U_red = 1e7
+    omega_over_U = 2 * np.pi / (U_red * st.B)  # omega at U = 1
+    Kae, _, _ = pk.aero(1.0, omega_over_U)
+    lam, vec = eig(st.stiffness, Kae)  # K_s v = U^2 Q v
+    ok = np.isfinite(lam) & (np.abs(lam.imag) <= 1e-9 * np.abs(lam)) & (lam.real > 0)
+    if not ok.any():
+        return None
+    j = np.flatnonzero(ok)[np.argmin(lam.real[ok])]
+    v = vec[:, j]
+    ratio, phase = _mode(st, v)
+    return float(np.sqrt(lam.real[j])), ratio, phase, _participation(st, v), _normalised(v)
+
+
+class _OutOfRange(Exception):
+    pass
+
+
+def _derivative_source(section, derivatives):
+    """A table or an exact source with ``values``/``U_red_range``; load models wrapped."""
+    if isinstance(derivatives, FlutterDerivatives):
+        return derivatives
+    if not isinstance(derivatives, ExactDerivatives):
+        if getattr(derivatives, "as_load_model", None) is None:
+            raise ValueError(
+                f"derivatives must be FlutterDerivatives, ExactDerivatives or a load model "
+                f"(IndicialModel, LoadModel), got {type(derivatives).__name__}"
+            )
+        load = as_load_model(derivatives)
+        derivatives = ExactDerivatives(
+            load.derivative_values_all,
+            source=f"indicial load model {load.name}".strip(),
+            elastic_axis=load.elastic_axis,
+        )
+    a = derivatives.elastic_axis
+    if a is not None and not np.isclose(a, section.a, rtol=0.0, atol=1e-12):
+        raise ValueError(
+            f"the derivatives ({derivatives.source}) are about the elastic axis a = {a!r}, "
+            f"but the section has a = {section.a!r}"
+        )
+    return derivatives
