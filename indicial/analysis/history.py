@@ -101,9 +101,21 @@ class _Loads:
 
         #: generalised input of each kind on (q, q'): u_k = fac_k q'/U (velocities) or q
         self.fac = [b if name == "torsion_velocity" else 1.0 for name in INPUTS]
+        self.Fx, self.Fa = self._instantaneous(load, gen)
+        self._memory(load, gen)
+        M = st.mass - self.Fa
+        self.Minv = invert_mass(M)
+        KC = np.hstack([st.stiffness, st.damping])
+        #: q'' = G (q, q') + Minv (Q_mem + Q_ext)
+        self.G = self.Minv @ (self.Fx - KC)
 
-        # Instantaneous coefficients on the inputs: Phi(0) S + D, and E on du/ds with
-        # du/ds = (b/U) du/dt: b fac q''/U^2 (velocity inputs), b q'/U (alpha).
+    def _instantaneous(self, load, gen):
+        """The memoryless forces: ``Fx`` (N, 2N) on ``(q, q')`` and ``Fa`` (N, N) on ``q''``.
+
+        Coefficients on the inputs: ``Phi(0) S + D``, and ``E`` on ``du/ds`` with
+        ``du/ds = (b/U) du/dt``: ``b fac q''/U^2`` (velocity inputs), ``b q'/U`` (alpha).
+        """
+        N, U, b = self.N, self.U, self.b
         inst = load.direct.copy()
         for t in load.terms:
             inst[FORCES.index(t.force), INPUTS.index(t.input)] += t.slope * t.function.initial
@@ -121,11 +133,16 @@ class _Loads:
                 else:
                     Fx[:, :N] += inst[h, k] * G
                     Fx[:, N:] += (rate[h, k] * b / U) * G
-        self.Fx, self.Fa = Fx, Fa
+        return Fx, Fa
 
-        # Memory: the terms with a kernel, grouped by input kind and force; only the
-        # coordinates that some generalised force of the kind depends on are kept
-        # (on a section: y' for w, alpha for alpha, alpha' for theta).
+    def _memory(self, load, gen):
+        """The terms with a kernel, grouped by input kind and force.
+
+        Only the coordinates that some generalised force of the kind depends on are kept
+        (on a section: y' for w, alpha for alpha, alpha' for theta). Sets ``pairs``,
+        ``kinds``, ``forces``, ``width``, ``index``, ``factor`` and ``W``.
+        """
+        N, U = self.N, self.U
         terms = [t for t in load.terms if t.slope != 0.0 and t.function.n_groups > 0]
         pairs = {}  # (k, h) -> terms
         for t in terms:
@@ -162,12 +179,6 @@ class _Loads:
         self.W = W.reshape(N, nk * nh * width)
         self.pairs = pairs
         self.width = width
-
-        M = st.mass - Fa
-        self.Minv = invert_mass(M)
-        KC = np.hstack([st.stiffness, st.damping])
-        #: q'' = G (q, q') + Minv (Q_mem + Q_ext)
-        self.G = self.Minv @ (Fx - KC)
 
     @property
     def has_memory(self) -> bool:
@@ -332,6 +343,22 @@ def simulate_history(
     from .._support.memory import check_history  # refuse a run that would not fit, before any work
 
     check_history(t_end, dt, window)
+    st, U, rho, t_end, dt, n_steps, x, f, integrator, beta, lags = _history_inputs(
+        structure, U, rho, t_end, dt, x0, forces, integrator, beta, window)
+    loads = _Loads(st, model, U, rho)
+    _checks.at_rest(x, f)
+    # Generalised external forces, then their acceleration Minv S f at every sample.
+    fq = (np.zeros((n_steps + 1, st.n_coordinates)) if f is None
+          else np.asarray(f, dtype=float).T * st.force_signs)
+    af = fq @ loads.Minv.T
+    P, WQ, drive, Z, shift = _scheme(loads, integrator, beta, dt, x, af)
+    Q = _march(loads, P, WQ, drive, Z, shift, lags, dt)
+    return _history_response(st, loads, Z, Q, af, U, dt, integrator)
+
+
+def _history_inputs(structure, U, rho, t_end, dt, x0, forces, integrator, beta, window):
+    """The checked inputs of :func:`simulate_history`, with ``lags``, the number of
+    past samples the convolutions use (``>= 1``)."""
     st = as_structure(structure)
     U = _checks.positive("U", U)
     rho = _checks.air_density("rho", rho)
@@ -348,15 +375,18 @@ def simulate_history(
     else:
         lags = n_steps
     lags = max(lags, 1)
+    return st, U, rho, t_end, dt, n_steps, x, f, integrator, beta, lags
 
-    N = st.n_coordinates
-    loads = _Loads(st, model, U, rho)
-    _checks.at_rest(x, f)
+
+def _scheme(loads: _Loads, integrator: str, beta, dt: float, x, af):
+    """The step of the integrator as matrices: ``(P, WQ, drive, Z, shift)``.
+
+    ``Z[n + 1] = P Z[n] + WQ Q_mem[n + shift] + drive[n]``; ``Z`` (the record, its first
+    row set from ``x``) holds ``(q, q')`` (RK4) or ``(q, q', q'')`` (Newmark).
+    """
     G, Minv = loads.G, loads.Minv
-    # Generalised external forces, then their acceleration Minv S f at every sample.
-    fq = np.zeros((n_steps + 1, N)) if f is None else np.asarray(f, dtype=float).T * st.force_signs
-    af = fq @ Minv.T
-
+    N = loads.N
+    n_steps = af.shape[0] - 1
     if integrator == "rk4":
         # x = (q, q'): x' = A x + (0, Minv (Q_mem + Q_ext)), memory held over the step
         # (the value at t_n from the samples j < n), Q_ext interpolated linearly.
@@ -369,45 +399,52 @@ def simulate_history(
         drive = af[:-1] @ Wa.T + af[1:] @ Wc.T
         Z = np.empty((n_steps + 1, 2 * N))
         Z[0] = x
-        shift = 0  # step n uses the memory at t_n
-    else:
-        # z = (q, q', q''): the memory at t_{n+1} from the samples j <= n.
-        T, Tc = _newmark_maps(G, dt, beta)
-        P = T
-        WQ = Tc @ Minv
-        drive = af[1:] @ Tc.T
-        Z = np.empty((n_steps + 1, 3 * N))
-        Z[0, :2 * N] = x
-        Z[0, 2 * N:] = G @ x + af[0]  # the memory is zero at t = 0
-        shift = 1
+        return P, WQ, drive, Z, 0  # step n uses the memory at t_n
+    # z = (q, q', q''): the memory at t_{n+1} from the samples j <= n.
+    T, Tc = _newmark_maps(G, dt, beta)
+    WQ = Tc @ Minv
+    drive = af[1:] @ Tc.T
+    Z = np.empty((n_steps + 1, 3 * N))
+    Z[0, :2 * N] = x
+    Z[0, 2 * N:] = G @ x + af[0]  # the memory is zero at t = 0
+    return T, WQ, drive, Z, 1
 
-    Q = np.zeros((n_steps + 1, N))  # Q_mem at the samples
-    if loads.has_memory:
-        R = loads.kernels(lags, dt)  # (kinds, forces, lags)
-        W = loads.W
-        index, factor = loads.index, loads.factor
-        hist = np.zeros((len(loads.kinds), n_steps + 1, loads.width))  # u(t_j)
-        for n in range(n_steps):
-            z = Z[n]
-            hist[:, n, :] = factor * z[index]
-            j = n + shift  # the memory at t_j from samples before it
-            if j > 0:
-                k = min(j, lags)
-                m = np.matmul(R[:, :, lags - k:], hist[:, j - k:j, :])
-                Q[j] = W @ m.ravel()
-            Z[n + 1] = P @ z + WQ @ Q[n + shift] + drive[n]
-        if shift == 0:  # the memory at the last sample, for the forces
-            hist[:, n_steps, :] = factor * Z[n_steps][index]
-            k = min(n_steps, lags)
-            m = np.matmul(R[:, :, lags - k:], hist[:, n_steps - k:n_steps, :])
-            Q[n_steps] = W @ m.ravel()
-    else:
+
+def _march(loads: _Loads, P, WQ, drive, Z, shift: int, lags: int, dt: float) -> np.ndarray:
+    """Fill the record ``Z`` step by step; returns ``Q_mem`` at the samples (n + 1, N)."""
+    n_steps = Z.shape[0] - 1
+    Q = np.zeros((n_steps + 1, loads.N))  # Q_mem at the samples
+    if not loads.has_memory:
         for n in range(n_steps):
             Z[n + 1] = P @ Z[n] + drive[n]
+        return Q
+    R = loads.kernels(lags, dt)  # (kinds, forces, lags)
+    W = loads.W
+    index, factor = loads.index, loads.factor
+    hist = np.zeros((len(loads.kinds), n_steps + 1, loads.width))  # u(t_j)
+    for n in range(n_steps):
+        z = Z[n]
+        hist[:, n, :] = factor * z[index]
+        j = n + shift  # the memory at t_j from samples before it
+        if j > 0:
+            k = min(j, lags)
+            m = np.matmul(R[:, :, lags - k:], hist[:, j - k:j, :])
+            Q[j] = W @ m.ravel()
+        Z[n + 1] = P @ z + WQ @ Q[n + shift] + drive[n]
+    if shift == 0:  # the memory at the last sample, for the forces
+        hist[:, n_steps, :] = factor * Z[n_steps][index]
+        k = min(n_steps, lags)
+        m = np.matmul(R[:, :, lags - k:], hist[:, n_steps - k:n_steps, :])
+        Q[n_steps] = W @ m.ravel()
+    return Q
 
+
+def _history_response(st, loads: _Loads, Z, Q, af, U, dt, integrator) -> Response:
+    """The record with the self-excited forces ``Q_se = Fx x + Fa q'' + Q_mem``."""
+    N = st.n_coordinates
+    n_steps = Z.shape[0] - 1
     X = Z[:, :2 * N]
-    # Self-excited forces at the samples: Q_se = Fx x + Fa q'' + Q_mem.
-    acc = X @ G.T + Q @ Minv.T + af
+    acc = X @ loads.G.T + Q @ loads.Minv.T + af
     Qse = X @ loads.Fx.T + acc @ loads.Fa.T + Q
     t = np.arange(n_steps + 1) * dt
     return Response(

@@ -388,8 +388,44 @@ def time_domain_onset(
     """
     from scipy.optimize import brentq
 
-    from .flutter_results import _default_U_max
+    rho, U_max, n_grid, t_end, dt, x0, rtol = _onset_inputs(
+        section, model, rho, U_max, n_grid, t_end, dt, x0, rtol, options)
+
+    def run(U):
+        return _free_decay(section, model, U, rho, t_end, dt, x0, method, options)
+
+    def rate(U):
+        return max(d.rate for d in run(U))
+
+    U, rates = _rates_to_growth(rate, U_max, n_grid)
+    if rates[-1] <= 0:
+        return OnsetResult(False, None, None, U, rates, method,
+                           f"every free response decays for U <= {U_max:g} m/s")
+    if rates.size == 1:
+        return OnsetResult(False, None, None, U, rates, method,
+                           f"the free response grows already at U = {U[0]:.4g} m/s, the "
+                           f"lowest of the sweep; raise n_grid")
+    Uc = brentq(rate, U[-2], U[-1], xtol=rtol * U[-1], rtol=rtol)
+    dy, da = run(Uc)
+    f = (dy if dy.rate >= da.rate else da).frequency
+    return OnsetResult(True, float(Uc), float(f), U, rates, method,
+                       f"free responses stop decaying at U = {Uc:.4g} m/s, f = {f:.4g} Hz")
+
+
+def _free_decay(section, model, U, rho, t_end, dt, x0, method, options):
+    """The fitted decay of heave (over ``b``) and torsion of the free response at ``U``."""
     from .response import simulate
+
+    r = simulate(section, model, U, rho, t_end, dt, x0, method=method, **options)
+    dy = decay_rate(r.t, r.y / section.b)
+    da = decay_rate(r.t, r.alpha)
+    return (dy, da)
+
+
+def _onset_inputs(section, model, rho, U_max, n_grid, t_end, dt, x0, rtol, options):
+    """The checked inputs of :func:`time_domain_onset` with their defaults:
+    ``(rho, U_max, n_grid, t_end, dt, x0, rtol)``."""
+    from .flutter_results import _default_U_max
 
     if "U" in options:
         raise ValueError(
@@ -414,33 +450,17 @@ def time_domain_onset(
     dt = 1.0 / (40.0 * f_hi) if dt is None else _checks.positive("dt", dt)
     x0 = (0.01 * section.b, 0.01, 0.0, 0.0) if x0 is None else x0
     rtol = _checks.in_range("rtol", rtol, 1e-10, 0.1)
+    return rho, U_max, n_grid, t_end, dt, x0, rtol
 
-    def run(U):
-        r = simulate(section, model, U, rho, t_end, dt, x0, method=method, **options)
-        dy = decay_rate(r.t, r.y / section.b)
-        da = decay_rate(r.t, r.alpha)
-        return (dy, da)
 
-    def rate(U):
-        return max(d.rate for d in run(U))
-
+def _rates_to_growth(rate, U_max: float, n_grid: int):
+    """The growth ``rate`` on the sweep ``(0, U_max]``, up to the first positive one:
+    ``(U, rates)``."""
     U = np.linspace(U_max / n_grid, U_max, int(n_grid))
     rates = []
-    for i, u in enumerate(U):
+    for u in U:
         rates.append(rate(u))
         if rates[-1] > 0:
             break
     rates = np.array(rates)
-    U = U[: rates.size]
-    if rates[-1] <= 0:
-        return OnsetResult(False, None, None, U, rates, method,
-                           f"every free response decays for U <= {U_max:g} m/s")
-    if rates.size == 1:
-        return OnsetResult(False, None, None, U, rates, method,
-                           f"the free response grows already at U = {U[0]:.4g} m/s, the "
-                           f"lowest of the sweep; raise n_grid")
-    Uc = brentq(rate, U[-2], U[-1], xtol=rtol * U[-1], rtol=rtol)
-    dy, da = run(Uc)
-    f = (dy if dy.rate >= da.rate else da).frequency
-    return OnsetResult(True, float(Uc), float(f), U, rates, method,
-                       f"free responses stop decaying at U = {Uc:.4g} m/s, f = {f:.4g} Hz")
+    return U[: rates.size], rates
