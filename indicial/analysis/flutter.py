@@ -114,8 +114,9 @@ def flutter_onset(
     >>> r.kind, round(r.U, 2), round(r.f, 2), r.branch
     ('flutter', 15.25, 7.34, 'torsion')
     """
-    st, asm, U_max, n_grid, rtol = _onset_inputs(structure, model, rho, U_max, n_grid,
-                                                 rtol, track)
+    st = _onset_structure(structure, model)
+    asm = assemble(st, model, rho)  # here, so that a warning on rho names the caller's line
+    U_max, n_grid, rtol = _onset_inputs(st, asm, rho, U_max, n_grid, rtol, track)
     if asm.n_states >= _continuation.MIN_STATES:
         # large systems: the structural eigenpairs followed in U, checked against the
         # dense eigenvalues at the onset (None: fall back to the dense sweep below)
@@ -147,16 +148,19 @@ def flutter_onset(
     )
 
 
-def _onset_inputs(structure, model, rho, U_max, n_grid, rtol, track):
-    """The checked inputs of :func:`flutter_onset`: ``(st, asm, U_max, n_grid, rtol)``."""
+def _onset_structure(structure, model):
+    """The structure of :func:`flutter_onset`, refusing flutter derivatives for ``model``."""
     if isinstance(model, (FlutterDerivatives, ExactDerivatives)):
         raise ValueError(
             "flutter_onset needs a load model (IndicialModel, LoadModel), got flutter "
             "derivatives: use eigen_flutter for a p-k analysis of the derivatives, or "
             "fit_indicial to identify a load model from them"
         )
-    st = as_structure(structure)
-    asm = assemble(st, model, rho)
+    return as_structure(structure)
+
+
+def _onset_inputs(st, asm, rho, U_max, n_grid, rtol, track):
+    """The checked ``(U_max, n_grid, rtol)`` of :func:`flutter_onset`; ``A(U_max)`` finite."""
     U_max = _check_U_max(st, U_max)
     n_grid = _n_grid(n_grid)
     rtol = _checks.in_range("rtol", rtol, 1e-12, 0.1)
@@ -172,7 +176,7 @@ def _onset_inputs(structure, model, rho, U_max, n_grid, rtol, track):
             f"A(U) overflows at U_max = {U_max:g} m/s (rho = {rho:g}); choose a U_max "
             f"within the physical range of the structure"
         )
-    return st, asm, U_max, n_grid, rtol
+    return U_max, n_grid, rtol
 
 
 def _stack(asm, U) -> np.ndarray:

@@ -361,7 +361,7 @@ def _history_inputs(structure, U, rho, t_end, dt, x0, forces, integrator, beta, 
     past samples the convolutions use (``>= 1``)."""
     st = as_structure(structure)
     U = _checks.positive("U", U)
-    rho = _checks.air_density("rho", rho)
+    rho = _checks.air_density("rho", rho, stacklevel=5)  # the warning names the caller's line
     t_end, dt, n_steps = time_grid(t_end, dt)
     x = initial_state(x0, st)
     f = check_forces(forces, n_steps + 1, st)

@@ -215,7 +215,7 @@ def _pk_inputs(structure, derivatives, rho, n_grid, rtol, extrapolate):
     """The checked inputs of :func:`eigen_flutter`: ``(st, derivatives, rho, n_grid, rtol)``."""
     st = as_structure(structure)
     derivatives = _derivative_source(st, derivatives)
-    rho = _checks.air_density("rho", rho)
+    rho = _checks.air_density("rho", rho, stacklevel=5)  # the warning names the caller's line
     n_grid = _n_grid(n_grid)
     rtol = _checks.in_range("rtol", rtol, 1e-12, 0.1)
     if not isinstance(extrapolate, bool):

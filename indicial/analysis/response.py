@@ -851,6 +851,34 @@ def simulate(
     from .._support.memory import check_simulate  # refuse a run that would not fit, before any work
 
     check_simulate(t_end, dt, method, keep_every=keep_every, window=window)
+    _check_method_options(method, hold, keep_every, integrator, beta, window)
+    if method == "history":
+        from .history import simulate_history
+
+        return simulate_history(
+            structure, model, U, rho, t_end, dt, x0, forces,
+            integrator="rk4" if integrator is None else integrator,
+            beta=beta, window=window,
+        )
+    return _simulate_recursive(structure, model, U, rho, t_end, dt, x0, forces, hold,
+                               keep_every)
+
+
+def _simulate_recursive(structure, model, U, rho, t_end, dt, x0, forces, hold, keep_every):
+    """:func:`simulate` with ``method="recursive"``: the state-space model stepped exactly."""
+    st = _check_section(structure)
+    t_end, dt, n_steps = time_grid(t_end, dt)
+    x = initial_state(x0, st)
+    f = check_forces(forces, n_steps + 1, st)
+    keep = _check_keep_every(keep_every)
+    with _threads.limited():  # one BLAS limit for the whole run
+        disc = discretise(st, model, U, rho, dt, hold)
+        _checks.at_rest(x, f, stacklevel=4)  # the warning names simulate's caller
+        return _record(disc, float(U), n_steps, x, f, keep)
+
+
+def _check_method_options(method, hold, keep_every, integrator, beta, window) -> None:
+    """``method`` is one of :data:`METHODS` and no option of the other method is given."""
     if not isinstance(method, str):
         raise ValueError(f"method must be one of 'recursive', 'history'; got {method!r}")
     _checks.choice("method", method, METHODS)
@@ -860,13 +888,7 @@ def simulate(
                 "hold and keep_every apply to method='recursive' only; got "
                 f"hold={hold!r}, keep_every={keep_every!r} with method='history'"
             )
-        from .history import simulate_history
-
-        return simulate_history(
-            structure, model, U, rho, t_end, dt, x0, forces,
-            integrator="rk4" if integrator is None else integrator,
-            beta=beta, window=window,
-        )
+        return
     extra = {k: v for k, v in (("integrator", integrator), ("beta", beta),
                                ("window", window)) if v is not None}
     if extra:
@@ -874,12 +896,3 @@ def simulate(
             f"{', '.join(extra)} apply to method='history' only; got {extra} with "
             f"method='recursive'"
         )
-    st = _check_section(structure)
-    t_end, dt, n_steps = time_grid(t_end, dt)
-    x = initial_state(x0, st)
-    f = check_forces(forces, n_steps + 1, st)
-    keep = _check_keep_every(keep_every)
-    with _threads.limited():  # one BLAS limit for the whole run
-        disc = discretise(st, model, U, rho, dt, hold)
-        _checks.at_rest(x, f)
-        return _record(disc, float(U), n_steps, x, f, keep)

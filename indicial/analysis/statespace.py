@@ -109,16 +109,41 @@ def assemble(structure, model, rho: float) -> Assembly:
     rho = _checks.air_density("rho", rho, stacklevel=5)
     load = as_load_model(model)
     load.check_section(st)
-    N = st.n_coordinates
-    b, B = st.b, st.B
     hr = 0.5 * rho
-    def gen(h, k):
-        """Generalised force of force h on input k's component, per unit normalised force."""
-        return (FORCE_SIGN[h] * B ** FORCE_POWER[h]) * st.modal_integral(
-            FORCE_COMPONENT[h], INPUT_COMPONENT[k])
+    Kq2, Cq1, Macc = _instantaneous(st, load, hr)
+    names, decay, Fz, drive_kind, drive_coord = _lag_states(st, load, hr)
+    S = np.diag(st.force_signs)  # external inputs f: Q_ext = S f
+    Minv = invert_mass(st.mass - Macc)
+    A0, A1, A2, Bm = _state_matrices(st, Minv, S, Kq2, Cq1, Fz, decay, drive_kind, drive_coord)
+    C0, C1, C2, D = _output_matrices(st, (A0, A1, A2), Minv, S, Kq2, Cq1, Macc, Fz)
+    rates = tuple(f"{c}dot" for c in st.coordinates)
+    ext = tuple(f[:-3] + "_ext" if f.endswith("_se") else f + "_ext" for f in st.force_names)
+    return Assembly(
+        A0, A1, A2, Bm, C0, C1, C2, D,
+        state_names=st.coordinates + rates + tuple(names),
+        decay=np.asarray(decay, dtype=float),
+        structure=st,
+        input_names=ext,
+        output_names=st.coordinates + st.force_names,
+    )
 
-    # factor of each input on its component's q' (velocity inputs) or q (alpha)
-    fac = {0: 1.0, 1: 1.0, 2: b, 3: 1.0}
+
+def _gen(st: ModalStructure, h: int, k: int) -> np.ndarray:
+    """Generalised force of force h on input k's component, per unit normalised force."""
+    return (FORCE_SIGN[h] * st.B ** FORCE_POWER[h]) * st.modal_integral(
+        FORCE_COMPONENT[h], INPUT_COMPONENT[k])
+
+
+def _input_factor(st: ModalStructure) -> dict[int, float]:
+    """Factor of each input on its component's q' (velocity inputs) or q (alpha)."""
+    return {0: 1.0, 1: 1.0, 2: st.b, 3: 1.0}
+
+
+def _instantaneous(st: ModalStructure, load, hr: float):
+    """The memoryless forces: ``Kq2`` on q (times U^2), ``Cq1`` on q' (times U) and
+    ``Macc`` on q'' (U^0), each N x N; ``hr = rho / 2``."""
+    N, b = st.n_coordinates, st.b
+    fac = _input_factor(st)
     inst = load.direct.copy()
     for t in load.terms:
         inst[FORCES.index(t.force), INPUTS.index(t.input)] += t.slope * t.function.initial
@@ -130,7 +155,7 @@ def assemble(structure, model, rho: float) -> Assembly:
             c_inst, c_rate = inst[h, k], load.rate[h, k]
             if c_inst == 0.0 and c_rate == 0.0:
                 continue
-            G = gen(h, k)
+            G = _gen(st, h, k)
             if not G.any():
                 continue
             if INPUT_IS_RATE[k]:
@@ -139,14 +164,24 @@ def assemble(structure, model, rho: float) -> Assembly:
             else:
                 Kq2 += (hr * c_inst) * G
                 Cq1 += (hr * b * c_rate) * G
+    return Kq2, Cq1, Macc
 
-    # Lag states: one block of N per (decay rate, kind); kind True = driven by q'/U.
+
+def _lag_states(st: ModalStructure, load, hr: float):
+    """The lag states: ``(names, decay, Fz, drive_kind, drive_coord)``.
+
+    One block of N per (decay rate, kind), kind True driven by q'/U; only the states
+    with a nonzero generalised-force column ``Fz`` (N, nz, on z, times U^2) are kept.
+    ``decay`` is ``b_i / b`` [1/m]; state ``i`` is driven by coordinate ``drive_coord[i]``.
+    """
+    N, b = st.n_coordinates, st.b
+    fac = _input_factor(st)
     blocks: dict[tuple[float, bool], dict] = {}
     for t in load.terms:
         if t.slope == 0.0:
             continue
         h, k = FORCES.index(t.force), INPUTS.index(t.input)
-        G = gen(h, k)
+        G = _gen(st, h, k)
         if not G.any():
             continue
         label = _FORCE_SYMBOL[t.force] + _INPUT_SYMBOL[t.input]
@@ -168,12 +203,15 @@ def assemble(structure, model, rho: float) -> Assembly:
             Fz_cols.append(F[:, j])
             drive_kind.append(is_rate)
             drive_coord.append(j)
-    nz = len(names)
-    n = 2 * N + nz
-    Fz = np.array(Fz_cols).T if nz else np.zeros((N, 0))  # on z, times U^2
+    Fz = np.array(Fz_cols).T if names else np.zeros((N, 0))  # on z, times U^2
+    return names, decay, Fz, drive_kind, drive_coord
 
-    Minv = invert_mass(st.mass - Macc)
-    S = np.diag(st.force_signs)  # external inputs f: Q_ext = S f
+
+def _state_matrices(st, Minv, S, Kq2, Cq1, Fz, decay, drive_kind, drive_coord):
+    """``A0, A1, A2`` of ``A(U)`` on ``x = (q, q', z)`` and the input matrix ``B``."""
+    N, b = st.n_coordinates, st.b
+    nz = Fz.shape[1]
+    n = 2 * N + nz
     A0, A1, A2 = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n))
     A0[:N, N:2 * N] = np.eye(N)
     A0[N:2 * N, :N] = -Minv @ st.stiffness
@@ -190,31 +228,27 @@ def assemble(structure, model, rho: float) -> Assembly:
         A1[r, r] = -decay[col]
     Bm = np.zeros((n, N))
     Bm[N:2 * N] = Minv @ S
+    return A0, A1, A2, Bm
 
-    # Outputs: q, then S Q_se with Q_se = U Cq1 q' + U^2 (Kq2 q + Fz z) + Macc q''
-    # and q'' = rows N:2N of A x + B f.
+
+def _output_matrices(st, A, Minv, S, Kq2, Cq1, Macc, Fz):
+    """``C0, C1, C2, D``: the outputs q, then ``S Q_se`` with
+    ``Q_se = U Cq1 q' + U^2 (Kq2 q + Fz z) + Macc q''`` and q'' = rows N:2N of
+    ``A x + B f`` (``A`` the tuple ``(A0, A1, A2)``)."""
+    N = st.n_coordinates
+    n = A[0].shape[0]
     C0, C1, C2 = np.zeros((2 * N, n)), np.zeros((2 * N, n)), np.zeros((2 * N, n))
     C0[:N, :N] = np.eye(N)
     SM = S @ Macc
-    C0[N:] = SM @ A0[N:2 * N]
-    C1[N:] = SM @ A1[N:2 * N]
+    C0[N:] = SM @ A[0][N:2 * N]
+    C1[N:] = SM @ A[1][N:2 * N]
     C1[N:, N:2 * N] += S @ Cq1
-    C2[N:] = SM @ A2[N:2 * N]
+    C2[N:] = SM @ A[2][N:2 * N]
     C2[N:, :N] += S @ Kq2
     C2[N:, 2 * N:] += S @ Fz
     D = np.zeros((2 * N, N))
     D[N:] = SM @ Minv @ S
-
-    rates = tuple(f"{c}dot" for c in st.coordinates)
-    ext = tuple(f[:-3] + "_ext" if f.endswith("_se") else f + "_ext" for f in st.force_names)
-    return Assembly(
-        A0, A1, A2, Bm, C0, C1, C2, D,
-        state_names=st.coordinates + rates + tuple(names),
-        decay=np.asarray(decay, dtype=float),
-        structure=st,
-        input_names=ext,
-        output_names=st.coordinates + st.force_names,
-    )
+    return C0, C1, C2, D
 
 
 def state_space(structure, model, U: float, rho: float):
