@@ -111,7 +111,7 @@ _MOVED = {
     "indicial.derivatives": "indicial.aero.derivatives",
     "indicial.conventions": "indicial.aero.conventions",
     "indicial.loads": "indicial.aero.loads",
-    "indicial.formulations": "indicial.aero.thin_airfoil",
+    "indicial.formulations": "indicial.aero.formulations",
     "indicial.section": "indicial.structure.section",
     "indicial.statespace": "indicial.analysis.statespace",
     "indicial.flutter": "indicial.analysis.flutter",

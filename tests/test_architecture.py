@@ -33,7 +33,6 @@ KNOWN_VIOLATIONS = frozenset({
     ("layer", "indicial.wind.buffeting", "indicial.identify.rational"),
     ("layer", "indicial.workflows.studies", "indicial.cli.commands"),
     ("layer", "indicial.workflows.studies", "indicial.cli.entry"),
-    ("size", "indicial.identify.core"),
     ("size", "indicial.wind.buffeting"),
 })
 
@@ -283,7 +282,7 @@ def test_import_indicial_loads_no_heavy_package():
 def test_the_graph_reaches_the_modules_behind_lazy_names(graph):
     """The resolution itself, on the real package: a lazy public name is followed to
     the module that defines it, and imports inside functions are seen."""
-    assert "indicial.analysis.flutter" in graph["indicial.identify.core"]  # in a function
+    assert "indicial.analysis.flutter" in graph["indicial.identify.guarantees"]  # in a function
     assert "indicial.analysis.pk" in graph["indicial.analysis.flutter"]  # a re-export
     assert set(graph["indicial"]) <= {"indicial._support.aliases", "indicial._support.lazy"}
 
@@ -361,3 +360,20 @@ def test_self_test_the_size_check(tmp_path):
     (tmp_path / "indicial" / "big.py").write_text("x = 1\n" * (MAX_LINES + 1))
     (tmp_path / "indicial" / "small.py").write_text("x = 1\n" * MAX_LINES)
     assert oversized(modules(tmp_path / "indicial")) == {("size", "indicial.big")}
+
+
+def test_no_public_name_is_also_a_module_of_its_package():
+    """A name a package's table serves may not be the name of one of its modules:
+    importing the module sets the package's attribute to it, and from then on the name
+    is the module (``indicial.aero.thin_airfoil`` once hid the function ``thin_airfoil``)."""
+    import importlib
+
+    files = modules()
+    packages = ["indicial"] + [m for m, p in files.items() if p.name == "__init__.py" and m != "indicial"]
+    clashes = []
+    for package in packages:
+        pkg = importlib.import_module(package)
+        for name in getattr(pkg, "_NAMES", getattr(pkg, "_EXPORTS", {})):
+            if f"{package}.{name}" in files:
+                clashes.append(f"{package}.{name}")
+    assert not clashes, f"public names that are also modules: {clashes}"

@@ -5,7 +5,7 @@
 * :mod:`~indicial.aero.derivatives`: flutter derivatives, tabulated or exact;
 * :mod:`~indicial.aero.conventions`: Scanlan's and the library's conventions, quasi-steady slopes;
 * :mod:`~indicial.aero.loads`: time-domain load models (indicial and general);
-* :mod:`~indicial.aero.thin_airfoil`: the thin-airfoil and Lin formulations.
+* :mod:`~indicial.aero.formulations`: the thin-airfoil and Lin formulations.
 """
 
 from .._support.lazy import exports
@@ -29,8 +29,8 @@ _NAMES = {
     "IndicialModel": "loads",
     "IndicialModel3": "loads",
     "as_load_model": "loads",
-    "thin_airfoil": "thin_airfoil",
-    "lin_model": "thin_airfoil",
+    "thin_airfoil": "formulations",
+    "lin_model": "formulations",
 }
 
 __all__ = sorted(_NAMES)

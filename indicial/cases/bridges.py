@@ -520,7 +520,7 @@ def flat_plate_benchmark(pitch_inertia: bool = False, a: float = 0.0) -> ExactDe
 
 
 def _flat_plate_load_model(pitch_inertia: bool, a: float = 0.0):
-    from ..aero.thin_airfoil import thin_airfoil
+    from ..aero.formulations import thin_airfoil
     from ..aero.loads import LoadModel
 
     model = thin_airfoil(a)

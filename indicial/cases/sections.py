@@ -291,7 +291,7 @@ class _Reader:
 
     def thin_airfoil(self, data: dict, section):
         """Theodorsen's flat plate in the time domain (:func:`indicial.thin_airfoil`)."""
-        from ..aero.thin_airfoil import thin_airfoil
+        from ..aero.formulations import thin_airfoil
 
         self.unknown(data, "model", ("type", "name", "function", "added_mass"))
         added = data.get("added_mass", True)
