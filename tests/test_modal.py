@@ -268,6 +268,31 @@ def test_from_modes_bad_input(bad, match):
         ModalStructure.from_modes(**args)
 
 
+def test_one_node_modal_form_is_the_section():
+    """A single node is a section, one strip of unit span (weight 1 m, not the
+    trapezoid's 0, which dropped every aerodynamic force): the streamlined section
+    written as one node flutters at the Section's onset."""
+    s, m = presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL
+    shapes = np.zeros((2, 3, 1))
+    shapes[0, 1, 0] = shapes[1, 2, 0] = 1.0
+    one = ModalStructure.from_modes([0.0], shapes, [s.f_heave, s.f_torsion],
+                                    [s.zeta_heave, s.zeta_torsion], [s.m, s.I], s.B)
+    assert one.weights.tolist() == [1.0]
+    ref = flutter_onset(s, m, RHO)
+    r = flutter_onset(one, m, RHO)
+    assert r.found and r.kind == "flutter"
+    assert r.U == pytest.approx(ref.U, rel=1e-6)
+    assert r.f == pytest.approx(ref.f, rel=1e-6)
+
+
+def test_weights_all_zero_are_refused():
+    st = as_structure(presets.STREAMLINED_SECTION)
+    import dataclasses
+
+    with pytest.raises(ValueError, match=r"weights must not all be 0.*aerodynamic force"):
+        dataclasses.replace(st, weights=[0.0])
+
+
 def test_from_modes_nan_and_degrees():
     x = np.array([0.0, 10.0, 20.0])
     shapes = np.zeros((1, 3, 3))

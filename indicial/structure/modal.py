@@ -77,7 +77,8 @@ class ModalStructure:
     ------
     ValueError
         On shapes or sizes that do not agree, a mass matrix that is not symmetric
-        positive definite, non-finite entries, or a width that is not positive.
+        positive definite, non-finite entries, negative weights or weights that are all
+        0 (no aerodynamic force), or a width that is not positive.
     """
 
     mass: np.ndarray
@@ -126,6 +127,11 @@ class ModalStructure:
             raise ValueError(f"weights must have one value per node ({n_nodes}), got {w.size}")
         if (w < 0).any():
             raise ValueError(f"weights must be >= 0, got {_checks.show(w[w < 0][0])}")
+        if not w.any():
+            raise ValueError(
+                f"weights must not all be 0 (got {w.tolist()}): the span integral would "
+                f"remove every aerodynamic force; a single strip (a section) has weight 1 m"
+            )
         x = np.arange(n_nodes, dtype=float) if self.x is None else _checks.finite_array(
             "x", self.x, ndim=1)
         if x.shape != (n_nodes,):
@@ -182,6 +188,9 @@ class ModalStructure:
         weights : array_like, shape (n_nodes,), optional
             Weights of the span integral at the nodes [m]; default the trapezoidal rule
             on ``x`` (:func:`span_weights`, the IABSE benchmark's choice for flutter).
+            A single node is a section: its default weight is the unit span, 1 m, so
+            that ``modal_mass`` is per metre and the structure is the
+            :class:`~indicial.Section` with the same properties.
 
         Raises
         ------
@@ -357,14 +366,20 @@ def span_weights(x) -> np.ndarray:
     """Trapezoidal-rule weights of the span integral on increasing nodes ``x`` [m].
 
     Second-order accurate for smooth shapes: halving the node spacing divides the error
-    of the modal integrals by about four (the tests show it on sine modes).
+    of the modal integrals by about four (the tests show it on sine modes). A single
+    node has no span to integrate over: it stands for a section, one strip of unit
+    length, and its weight is 1 m (the rule's 0 would drop every aerodynamic force).
 
     Examples
     --------
     >>> span_weights([0.0, 1.0, 3.0]).tolist()
     [0.5, 1.5, 1.0]
+    >>> span_weights([0.0]).tolist()
+    [1.0]
     """
     x = _checks.increasing("x", x)
+    if x.size == 1:
+        return np.ones(1)
     w = np.zeros(x.size)
     dx = np.diff(x)
     w[:-1] += dx / 2
