@@ -309,6 +309,27 @@ def test_as_structure_refuses_other_things():
         as_structure({"m": 1.0})
 
 
+def test_damping_per_coordinate_and_scaled_structure():
+    """with_damping takes one ratio per coordinate; scaled multiplies the frequencies
+    and the masses and keeps the damping ratios and the shapes."""
+    st = as_structure(presets.STREAMLINED_SECTION)
+    assert st.damping_ratios == pytest.approx([0.0018, 0.0028], rel=1e-12)
+    assert st.with_damping([0.01, 0.02]).damping_ratios == pytest.approx([0.01, 0.02])
+    with pytest.raises(ValueError, match=r"damping\[1\] must lie in \[0, 1\)"):
+        st.with_damping([0.01, 1.0])
+    with pytest.raises(ValueError, match="one ratio per coordinate"):
+        st.with_damping([0.01])
+    big = st.scaled(frequency=1.5, mass=3.0)
+    lam0, lam1 = st.still_air()[0], big.still_air()[0]
+    assert np.abs(lam1) == pytest.approx(1.5 * np.abs(lam0), rel=1e-12)
+    assert big.mass == pytest.approx(3.0 * st.mass, rel=1e-15)
+    assert big.damping_ratios == pytest.approx(st.damping_ratios, rel=1e-12)
+    with pytest.raises(ValueError, match="frequency must be > 0"):
+        st.scaled(frequency=0.0)
+    with pytest.raises(ValueError, match="overflow"):
+        st.scaled(frequency=1e200)
+
+
 def test_with_damping_and_select():
     """One damping ratio for every coordinate is the section's own damping formula;
     a subset of the modes keeps their matrices and names."""

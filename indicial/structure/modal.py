@@ -274,6 +274,17 @@ class ModalStructure:
         """Whether any coordinate moves the deck laterally."""
         return bool(np.any(self.shapes[:, 0]))
 
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        """Structural damping ratio of each coordinate, ``C_ii / (2 sqrt(K_ii M_ii))`` [-].
+
+        The ratio :meth:`with_damping` and :meth:`from_modes` build the damping from
+        (0 for a coordinate without stiffness).
+        """
+        scale = 2 * np.sqrt(np.abs(np.diag(self.stiffness)) * np.diag(self.mass))
+        c = np.diag(self.damping)
+        return np.divide(c, scale, out=np.zeros_like(c), where=scale > 0)
+
     def with_damping(self, zeta) -> "ModalStructure":
         """The structure with structural damping ratio ``zeta`` in every coordinate.
 
@@ -281,16 +292,60 @@ class ModalStructure:
         coupled coordinates (a section with static unbalance) each coordinate's own
         ``2 zeta sqrt(k_ii m_ii)`` on the diagonal, as :class:`~indicial.Section` does.
 
+        Parameters
+        ----------
+        zeta : float or array_like, shape (N,)
+            One ratio for every coordinate, or one per coordinate [-], in ``[0, 1)``.
+
         Raises
         ------
         ValueError
-            If ``zeta`` is not in ``[0, 1)``.
+            If a ratio is not in ``[0, 1)`` or an array has not one value per coordinate.
         """
         import dataclasses
 
-        zeta = _checks.in_range("damping", zeta, 0.0, 1.0, hi_open=True)
+        N = self.n_coordinates
+        if np.ndim(zeta) == 0:
+            zeta = np.full(N, _checks.in_range("damping", zeta, 0.0, 1.0, hi_open=True))
+        else:
+            zeta = _checks.finite_array("damping", zeta, ndim=1)
+            if zeta.shape != (N,):
+                raise ValueError(f"damping must have one ratio per coordinate ({N}), got "
+                                 f"{zeta.size}")
+            for j, z in enumerate(zeta):
+                _checks.in_range(f"damping[{j}]", z, 0.0, 1.0, hi_open=True)
         c = 2 * zeta * np.sqrt(np.diag(self.stiffness) * np.diag(self.mass))
         return dataclasses.replace(self, damping=np.diag(c))
+
+    def scaled(self, frequency: float = 1.0, mass: float = 1.0) -> "ModalStructure":
+        """The structure with every natural frequency and every mass scaled.
+
+        ``M -> mass M``, ``K -> mass frequency^2 K`` and ``C -> mass frequency C``: the
+        frequencies are ``frequency`` times the structure's, the masses and inertias
+        (hence the mass ratio to the air) ``mass`` times; the damping ratios and the mode
+        shapes are unchanged.
+
+        Parameters
+        ----------
+        frequency, mass : float, optional
+            Factors [-], finite and > 0; default 1.
+
+        Raises
+        ------
+        ValueError
+            If a factor is not a finite number > 0, or the scaled matrices overflow.
+        """
+        import dataclasses
+
+        fs = _checks.positive("frequency", frequency)
+        ms = _checks.positive("mass", mass)
+        with np.errstate(over="ignore", invalid="ignore"):
+            M, C, K = (ms * self.mass, ms * fs * self.damping,
+                       ms * np.float64(fs)**2 * self.stiffness)
+        if not all(np.isfinite(a).all() for a in (M, C, K)):
+            raise ValueError(f"frequency = {fs!r} and mass = {ms!r} make the structure's "
+                             f"matrices overflow; scale factors are of order 1")
+        return dataclasses.replace(self, mass=M, damping=C, stiffness=K)
 
     def select(self, indices) -> "ModalStructure":
         """The structure restricted to some coordinates (a subset of the modes).
