@@ -84,18 +84,95 @@ def test_flutter_study_equals_indicial_flutter_per_sample():
 
 
 def test_cli_study_json_and_files(tmp_path, capsys):
-    argv = ["study", "streamlined", "--vary", "rho=1.2,1.25", "--vary", "damping=0.003,-0.1",
+    argv = ["study", "streamlined", "--vary", "rho=1.2,1.25", "--vary", "damping=0.003,0.005",
             "--scheduler", "loop", "--json", "--no-progress", "--out", str(tmp_path)]
     assert cli.main(argv) == 0
     data = json.loads(capsys.readouterr().out)
     rows = data["results"]
-    assert [(r["rho"], r["damping"]) for r in rows] == [(1.2, 0.003), (1.2, -0.1),
-                                                         (1.25, 0.003), (1.25, -0.1)]
+    assert [(r["rho"], r["damping"]) for r in rows] == [(1.2, 0.003), (1.2, 0.005),
+                                                         (1.25, 0.003), (1.25, 0.005)]
     assert rows[0]["U"] == pytest.approx(15.5708, rel=1e-4) and rows[0]["error"] is None
-    assert rows[1]["U"] is None and "damping" in rows[1]["error"]
-    assert data["n_failed"] == 2
+    assert data["n_failed"] == 0 and data["units"]["damping"] == "-"
     assert (tmp_path / "study.csv").read_text().startswith("sample,rho,damping,")
     assert json.loads((tmp_path / "study.json").read_text())["n_samples"] == 4
+
+
+@pytest.mark.parametrize("vary, message", [
+    ("U_max=50,0", "U_max must be a finite number > 0, got 0.0 (sample 1: U_max=0.0)"),
+    ("n_grid=0", "n_grid must be an integer >= 3, got 0.0"),
+    ("n_grid=20.5", "n_grid must be an integer >= 3, got 20.5"),
+    ("rho=0", "rho must be a finite number > 0, got 0.0"),
+    ("damping=0.003,-0.1", "damping must be a damping ratio in [0, 1) (0.3 % is 0.003), "
+                           "got -0.1"),
+    ("damping_2=1", "damping_2 must be a damping ratio in [0, 1)"),
+    ("m_scale=-1", "m_scale must be a finite number > 0, got -1.0"),
+])
+def test_study_inputs_are_checked_as_flutter_checks_them_before_any_sample_runs(
+        vary, message, tmp_path, capsys):
+    """U_max = 0 or n_grid = 0 ran the default search and recorded 0 in the table;
+    'indicial flutter --U-max 0' is an error: the study refuses it too, in the flutter
+    command's words, before any sample runs (nothing is written)."""
+    out = tmp_path / "out"
+    argv = ["study", "streamlined", "--vary", vary, "--scheduler", "loop", "--no-progress",
+            "--out", str(out)]
+    assert cli.main(argv) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
+    name, _, value = vary.partition("=")
+    spy = _Spy(studies.flutter_analysis(read_case("streamlined")))
+    with pytest.raises(ValueError, match=name):
+        studies.study(spy, [{name: float(v)} for v in value.split(",")], scheduler="loop")
+    assert spy.ran == []
+
+
+class _Spy:
+    """An analysis that records the samples it ran, with its analysis's check."""
+
+    def __init__(self, analysis):
+        self.analysis, self.ran = analysis, []
+
+    def check(self, sample):
+        return self.analysis.check(sample)
+
+    def __call__(self, sample):
+        self.ran.append(sample)
+        return self.analysis(sample)
+
+
+def test_an_unknown_study_input_is_a_usage_error_naming_the_valid_ones(capsys):
+    assert cli.main(["study", "streamlined", "--vary", "f_torsion=8,8.3", "--no-progress",
+                     "--scheduler", "loop"]) == 2
+    err = capsys.readouterr().err
+    assert "'f_torsion' is not an input of the flutter analysis" in err
+    assert ("valid: rho, U_max, n_grid, damping, f_scale, m_scale, damping_1 (heave), "
+            "damping_2 (torsion)") in err
+    with pytest.raises(ValueError, match="'f_torsion' is not an input"):
+        studies.study(studies.flutter_analysis(read_case("streamlined")),
+                      [{"f_torsion": 8.0}], scheduler="loop")
+
+
+def test_structural_study_inputs_are_the_scaled_section():
+    """damping_2 (one mode's ratio), f_scale (every frequency) and m_scale (every mass
+    and inertia) give the onset of the section changed in the same way."""
+    import dataclasses
+
+    from indicial import flutter_onset
+
+    case = read_case("streamlined")
+    s = case.section
+    samples = [{"damping_2": 0.005}, {"f_scale": 1.1}, {"m_scale": 2.0},
+               {"damping": 0.004, "damping_1": 0.001}]
+    want = [dataclasses.replace(s, zeta_torsion=0.005),
+            dataclasses.replace(s, f_heave=1.1 * s.f_heave, f_torsion=1.1 * s.f_torsion),
+            dataclasses.replace(s, m=2 * s.m, I=2 * s.I),
+            dataclasses.replace(s, zeta_heave=0.001, zeta_torsion=0.004)]
+    res = studies.study(studies.flutter_analysis(case), samples, scheduler="loop")
+    for row, sec in zip(res.rows, want):
+        ref = flutter_onset(sec, case.model, case.rho)
+        assert row["error"] is None and row["kind"] == "flutter" and row["branch"] == "torsion"
+        assert row["U"] == pytest.approx(ref.U, rel=1e-6)
+        assert row["f"] == pytest.approx(ref.f, rel=1e-6)
+        assert row["heave_torsion_ratio"] == pytest.approx(ref.heave_torsion_ratio, rel=1e-4)
 
 
 @pytest.mark.parametrize("argv, match", [

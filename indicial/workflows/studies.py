@@ -22,13 +22,17 @@ paid per batch, not per sample. Dask is an optional extra: ``pip install
 
 Analyses (:data:`ANALYSES`) are built from a case by a factory
 ``factory(case, fixed) -> analysis``; ``"flutter"`` gives the flutter onset exactly
-as ``indicial flutter CASE --rho R --damping Z`` does. Others (buffeting RMS, fits
-with uncertainty) plug in with :func:`register_analysis`.
+as ``indicial flutter CASE --rho R --damping Z`` does, and varies the structure too
+(one mode's damping ratio, a frequency scale, a mass scale: :data:`FLUTTER_INPUTS`).
+An analysis with a ``check(sample)`` method has every sample checked before any runs:
+an unknown input or an invalid value stops the study with the error. Others (buffeting
+RMS, fits with uncertainty) plug in with :func:`register_analysis`.
 
 On the command line::
 
     indicial study CASE --vary rho=1.2,1.25 --vary damping=0.003,0.005 --json
     indicial study CASE --sample damping=uniform:0.002:0.006 --samples 200 --seed 1
+    indicial study CASE --vary damping_2=0.002,0.004 --vary f_scale=0.95,1,1.05
 
 Examples
 --------
@@ -41,7 +45,7 @@ from __future__ import annotations
 
 import argparse
 import csv
-import functools
+import dataclasses
 import io
 import itertools
 import math
@@ -117,36 +121,142 @@ def register_analysis(name: str, factory=None):
     return put if factory is None else put(factory)
 
 
-#: inputs a flutter sample may vary
-FLUTTER_INPUTS = ("rho", "damping", "U_max", "n_grid")
+#: inputs a flutter sample may vary: name -> what it is (the study's help and errors)
+FLUTTER_INPUTS = {
+    "rho": "air density [kg/m^3]",
+    "U_max": "upper end of the search [m/s]",
+    "n_grid": "wind speeds of the sweep (an integer >= 3)",
+    "damping": "one structural damping ratio for every mode or DoF [-], as 'indicial "
+               "flutter --damping'",
+    "damping_<k>": "the damping ratio of mode k alone [-] (k = 1, 2, ... as 'indicial "
+                   "flutter --modes'; after 'damping')",
+    "f_scale": "factor on every natural frequency [-] (the stiffness times f_scale^2)",
+    "m_scale": "factor on every mass and inertia [-] (frequencies and damping ratios kept)",
+}
+
+#: what a valid value of each flutter input is, and the test (the flutter command's words)
+_FLUTTER_VALUES = {
+    "rho": ("a finite number > 0", lambda x: x > 0),
+    "U_max": ("a finite number > 0", lambda x: x > 0),
+    "n_grid": ("an integer >= 3", lambda x: x == int(x) and x >= 3),
+    "damping": ("a damping ratio in [0, 1) (0.3 % is 0.003)", lambda x: 0 <= x < 1),
+    "f_scale": ("a finite number > 0", lambda x: x > 0),
+    "m_scale": ("a finite number > 0", lambda x: x > 0),
+}
 
 
-def _flutter_sample(case, fixed, sample) -> dict:
-    from ..cli.commands import _result_dict, flutter_case
+@dataclass(frozen=True, eq=False)
+class _FlutterAnalysis:
+    """The flutter analysis of one case (picklable: sent to the workers)."""
 
-    inputs = {**fixed, **sample}
-    unknown = sorted(set(inputs) - set(FLUTTER_INPUTS) - {"method"})
-    if unknown:
-        raise ValueError(f"the flutter analysis varies {', '.join(FLUTTER_INPUTS)}; got "
-                         f"{', '.join(unknown)}")
-    n_grid = inputs.get("n_grid")
-    results = flutter_case(case, inputs.get("method"), inputs.get("U_max"),
-                           None if n_grid is None else int(n_grid), inputs.get("rho"),
-                           damping=inputs.get("damping"))
-    d = _result_dict(results[0])
-    d.pop("U_range", None)
-    participation = d.pop("participation", None)
-    if participation:
-        d["participation"] = participation
-    return d
+    case: object
+    fixed: dict
+
+    def _modes(self) -> tuple:
+        from ..structure.modal import as_structure
+
+        return as_structure(self.case.section).branches
+
+    def valid_inputs(self) -> str:
+        """The inputs this case takes, for an error message."""
+        modes = self._modes()
+        per_mode = ", ".join(f"damping_{j + 1} ({b})" for j, b in enumerate(modes))
+        return ", ".join(n for n in FLUTTER_INPUTS if n != "damping_<k>") + ", " + per_mode
+
+    def check(self, sample: dict) -> dict:
+        """The inputs (``fixed`` and ``sample``) checked, as numbers; ``ValueError`` if not.
+
+        The checks of ``indicial flutter``'s options, in its words: a study refuses what
+        the command refuses, before any sample runs.
+        """
+        from .._support import checks as _checks
+        from .._support.memory import check_flutter
+
+        inputs = {**self.fixed, **sample}
+        n_modes = len(self._modes())
+        per_mode = {f"damping_{j + 1}" for j in range(n_modes)}
+        unknown = [n for n in inputs if n not in _FLUTTER_VALUES and n not in per_mode
+                   and n != "method"]
+        if unknown:
+            raise ValueError(f"{', '.join(map(repr, unknown))} is not an input of the flutter "
+                             f"analysis of {self.case.name}; valid: {self.valid_inputs()}")
+        out = {}
+        for name, value in inputs.items():
+            if name == "method":
+                out[name] = _checks.choice("method", value, ("state-space", "p-k", "both"))
+                continue
+            valid, ok = _FLUTTER_VALUES["damping" if name in per_mode else name]
+            try:
+                x = _checks.finite(name, value)
+            except ValueError:
+                x = None
+            if x is None or not ok(x):
+                raise ValueError(f"{name} must be {valid}, got {_checks.show(value)}")
+            out[name] = x
+        if "n_grid" in out:
+            check_flutter(out["n_grid"], name="n_grid")
+            out["n_grid"] = int(out["n_grid"])
+        return out
+
+    def structure(self, inputs: dict):
+        """The case's structure with the structural inputs applied (or as it is)."""
+        from ..structure.modal import as_structure
+
+        st = self.case.section
+        keys = [n for n in inputs if n.startswith("damping") or n in ("f_scale", "m_scale")]
+        if not keys:
+            return st
+        st = as_structure(st)
+        if any(n.startswith("damping") for n in keys):
+            zeta = [inputs.get("damping", z) for z in st.damping_ratios]
+            st = st.with_damping([inputs.get(f"damping_{j + 1}", z) for j, z in enumerate(zeta)])
+        return st.scaled(inputs.get("f_scale", 1.0), inputs.get("m_scale", 1.0))
+
+    def __call__(self, sample: dict) -> dict:
+        from ..cli.commands import _result_dict, flutter_case
+
+        inputs = self.check(sample)
+        case = dataclasses.replace(self.case, section=self.structure(inputs))
+        results = flutter_case(case, inputs.get("method"), inputs.get("U_max"),
+                               inputs.get("n_grid"), inputs.get("rho"))
+        d = _result_dict(results[0])
+        d.pop("U_range", None)
+        participation = d.pop("participation", None)
+        if participation:
+            d["participation"] = participation
+        return d
 
 
 @register_analysis("flutter")
 def flutter_analysis(case, fixed=None):
-    """The flutter onset of ``case`` per sample (inputs ``rho``, ``damping``, ``U_max``,
-    ``n_grid``): the outputs of ``indicial flutter`` (``U``, ``f``, ``U_red``, ``kind``,
-    ``branch``, ...)."""
-    return functools.partial(_flutter_sample, case, dict(fixed or {}))
+    """The flutter onset of ``case`` per sample: the outputs of ``indicial flutter``.
+
+    Parameters
+    ----------
+    case : Case
+        From :func:`indicial.cases.sections.read_case`.
+    fixed : dict, optional
+        Inputs common to every sample (a sample's own win).
+
+    Returns
+    -------
+    callable
+        ``analysis(sample) -> dict`` of the outputs (``U``, ``f``, ``U_red``, ``kind``,
+        ``branch``, ...), with ``analysis.check(sample)``, which :func:`study` calls on
+        every sample before any runs.
+
+    Notes
+    -----
+    The inputs (:data:`FLUTTER_INPUTS`): ``rho`` [kg/m^3], ``U_max`` [m/s], ``n_grid``,
+    and the structure's ``damping`` (one ratio for every mode or DoF, as ``indicial
+    flutter --damping`` gives), ``damping_1``, ``damping_2``, ... (one mode's ratio,
+    applied after ``damping``), ``f_scale`` (every natural frequency times it) and
+    ``m_scale`` (every mass and inertia times it, frequencies and damping ratios kept).
+    Each is checked as ``indicial flutter`` checks its option, with its message; an
+    unknown name is an error listing the valid ones. Flutter has no wind input besides
+    the air density (turbulence enters buffeting, which is not a study analysis).
+    """
+    return _FlutterAnalysis(case, dict(fixed or {}))
 
 
 # --------------------------------------------------------------------------- results
@@ -227,6 +337,22 @@ def dask_available() -> bool:
     return True
 
 
+def _check_samples(analysis, samples) -> None:
+    """``analysis.check`` on every sample, if the analysis has one; ``ValueError`` if not.
+
+    The error names the first sample refused and its inputs.
+    """
+    check = getattr(analysis, "check", None)
+    if check is None:
+        return
+    for i, s in enumerate(samples):
+        try:
+            check(s)
+        except ValueError as err:
+            shown = ", ".join(f"{k}={v!r}" for k, v in s.items())
+            raise type(err)(f"{err} (sample {i}: {shown})") from None
+
+
 def _run_one(analysis, index: int, sample: dict) -> dict:
     """One sample; its failure becomes a row with the error (never lost)."""
     row = {"sample": index, **sample}
@@ -279,8 +405,16 @@ def study(analysis, samples, *, scheduler=None, batch_size: int | None = None,
     Returns
     -------
     StudyResult
+
+    Raises
+    ------
+    ValueError
+        If the analysis has a ``check(sample)`` method (as :func:`flutter_analysis`'s
+        has) and it refuses a sample: every sample is checked before any runs. A sample
+        that fails while it runs is recorded with its error instead.
     """
     samples = [dict(s) for s in samples]
+    _check_samples(analysis, samples)
     inputs = []
     for s in samples:
         inputs += [k for k in s if k not in inputs]
@@ -422,10 +556,11 @@ def _sample(text: str):
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``indicial study``."""
     parser.add_argument("case", help="case file or shipped case name")
+    flutter = "; ".join(f"{n}: {what}" for n, what in FLUTTER_INPUTS.items())
     parser.add_argument("--vary", type=_vary, action="append", default=[], metavar="NAME=V1,V2",
-                        help="an input and its values; every combination is run "
-                             "(flutter: rho [kg/m^3], damping [-, one ratio for every mode "
-                             "or DoF as in 'indicial flutter --damping'], U_max [m/s], n_grid)")
+                        help=f"an input and its values; every combination is run. Inputs of "
+                             f"the flutter analysis, checked as 'indicial flutter' checks its "
+                             f"options before any sample runs: {flutter}".replace("%", "%%"))
     parser.add_argument("--sample", type=_sample, action="append", default=[],
                         metavar="NAME=DIST:P1:P2",
                         help="a Monte Carlo input: uniform:LO:HI, normal:MEAN:SD or "
@@ -477,11 +612,12 @@ def run(args: argparse.Namespace) -> int:
     if args.analysis not in ANALYSES:
         raise UserError(f"--analysis must be one of {', '.join(sorted(ANALYSES))}, got "
                         f"{args.analysis!r}")
-    samples = study_samples(args)  # an invalid value fails its sample, recorded
+    samples = study_samples(args)
     case = _case("study", args.case)
+    analysis = ANALYSES[args.analysis](case, {})
+    _check_samples(analysis, samples)  # an unknown input or invalid value: nothing runs
     out = None if args.out is None else _files.claim(
         args.out, names=("study.csv", "study.json"), force=args.force, explicit=True)
-    analysis = ANALYSES[args.analysis](case, {})
     _kind = _scheduler_kind(args.scheduler)  # an unknown scheduler fails before the run
 
     shown = [0.0]
@@ -496,7 +632,8 @@ def run(args: argparse.Namespace) -> int:
 
     res = study(analysis, samples, scheduler=args.scheduler, progress=progress)
     data = {"case": case.name, "file": str(case.path), "analysis": args.analysis,
-            **res.to_dict(), "units": {**RESULT_UNITS, "damping": "-", "seconds": "s"}}
+            **res.to_dict(), "units": {**RESULT_UNITS, "damping": "-", **_input_units(res.inputs),
+                      "seconds": "s"}}
     if out is not None:  # staged, then put in place together with a manifest
         batch = _files.Batch()
         batch.text(out / "study.csv", res.to_csv())
@@ -519,6 +656,12 @@ def run(args: argparse.Namespace) -> int:
             lines.append(f"wrote {out / 'study.csv'}, {out / 'study.json'}")
         print("\n".join(lines))
     return 0
+
+
+def _input_units(inputs) -> dict:
+    """Units of the flutter analysis's inputs among ``inputs``."""
+    units = {"U_max": "m/s", "n_grid": "-", "damping": "-", "f_scale": "-", "m_scale": "-"}
+    return {n: units.get(n, "-") for n in inputs if n in units or n.startswith("damping_")}
 
 
 def _fmt(v) -> str:
