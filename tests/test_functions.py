@@ -95,3 +95,31 @@ def test_derivative_is_slope():
 def test_bad_terms(terms, match):
     with pytest.raises(ValueError, match=match):
         IndicialFunction(terms)
+
+
+@pytest.mark.parametrize("b", [1e300, 1.01e6, 0.99e-6, 1e-300])
+def test_decay_rates_outside_the_range_the_state_space_resolves_are_refused(b):
+    """b = 1e300 gave a state-space divergence at 0.1 m/s and b = 1e-300 one at 1e-7
+    m/s where p-k found flutter: such a group is instantaneous or never decays, and
+    round-off decides the lag root. Refused, naming the term and the valid range."""
+    with pytest.raises(ValueError, match=r"terms\[1\] b_2 must lie in \[1e-06, 1e\+06\]"):
+        IndicialFunction([(0.3, 0.5), (0.2, b)])
+
+
+def test_at_the_decay_rate_bounds_state_space_and_p_k_agree():
+    """The bounds are inside the range the state space resolves: the streamlined model
+    with its lift-heave rate at 1e6 or 1e-6 has the same onset by the state space as by p-k
+    with the model's own derivatives."""
+    from indicial import IndicialModel, eigen_flutter, flutter_onset, presets
+
+    s, m = presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL
+    for b in (1e6, 1e-6):
+        fn = IndicialFunction([(m.lift_heave.terms[0][0], b)])
+        model = IndicialModel(m.CL_slope, m.CM_slope, fn, m.lift_torsion, m.moment_heave,
+                              m.moment_torsion)
+        ss = flutter_onset(s, model, 1.25, U_max=40.0, n_grid=60)
+        pk = eigen_flutter(s, model.derivatives(np.linspace(0.2, 40.0, 400)), 1.25,
+                           U_max=40.0, n_grid=60)
+        assert ss.found and pk.found and ss.kind == pk.kind == "flutter"
+        assert pk.U == pytest.approx(ss.U, rel=1e-6)
+        assert pk.f == pytest.approx(ss.f, rel=1e-6)

@@ -17,6 +17,18 @@ import numpy as np
 
 from .._support import checks as _checks
 
+#: Decay rates ``b_i`` an indicial function may have [-, per half-chord of travel]. The
+#: reduced frequencies ``k = omega (B/2) / U`` of decks and aerofoils lie in about
+#: 0.003-30 (``U/(f B)`` 0.1-1000); the bounds are four to five decades beyond. A faster
+#: group has decayed within 1e-6 half-chords (its transfer ``a_i ik / (b_i + ik)`` is
+#: below 1e-5 a_i at k = 10: leave it out); a slower one has not decayed after 1e6
+#: (hours of wind at full scale: over any motion it is the constant ``a_i``). Beyond
+#: them the state space breaks: its lag eigenvalues ``-b_i U / (B/2)`` must stay
+#: representable against the structural ``i omega`` in one eigenvalue problem, and
+#: ``b = 1e300`` drowns the structural roots in round-off (a divergence at 0.1 m/s)
+#: while ``b = 1e-300`` puts a lag root at 0 that round-off makes unstable.
+DECAY_RATE_RANGE = (1e-6, 1e6)
+
 
 @dataclass(frozen=True)
 class IndicialFunction:
@@ -25,16 +37,19 @@ class IndicialFunction:
     Parameters
     ----------
     terms : sequence of (a_i, b_i)
-        The exponential groups; ``b_i > 0`` (a memory that fades), ``a_i`` any sign.
-        An empty sequence gives the quasi-steady function ``Phi = a0``.
+        The exponential groups; ``a_i`` any sign, ``b_i`` (a memory that fades) in
+        ``[1e-6, 1e6]`` (:data:`DECAY_RATE_RANGE`: beyond, a group is instantaneous or
+        never decays against the reduced frequencies of any deck, and the state space
+        cannot resolve its lag root against the structure's). An empty sequence gives
+        the quasi-steady function ``Phi = a0``.
     a0 : float, optional
         The asymptotic (quasi-steady) value, 1 in all of the paper's tables.
 
     Raises
     ------
     ValueError
-        If a coefficient is not finite, a ``b_i`` is not positive, or a term is not
-        a pair.
+        If a coefficient is not finite, a ``b_i`` is outside ``[1e-6, 1e6]``, or a term
+        is not a pair.
 
     Examples
     --------
@@ -63,6 +78,15 @@ class IndicialFunction:
             if b <= 0.0:
                 raise ValueError(
                     f"terms[{i}] b_{i + 1} must be > 0 (a memory that fades), got {b!r}"
+                )
+            lo, hi = DECAY_RATE_RANGE
+            if not lo <= b <= hi:
+                raise ValueError(
+                    f"terms[{i}] b_{i + 1} must lie in [{lo:g}, {hi:g}] (a decay rate per "
+                    f"half-chord of travel; decks have reduced frequencies 0.003-30), got "
+                    f"{b!r}: a faster group has decayed at once (leave it out), a slower "
+                    f"one never decays (a constant), and the state space cannot resolve "
+                    f"either lag root against the structure's frequencies"
                 )
             clean.append((a, b))
         object.__setattr__(self, "terms", tuple(clean))

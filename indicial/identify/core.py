@@ -54,7 +54,7 @@ import numpy as np
 
 from .._support import checks as _checks
 from ..aero.derivatives import NAMES, FlutterDerivatives
-from ..aero.functions import IndicialFunction
+from ..aero.functions import DECAY_RATE_RANGE, IndicialFunction
 from ..aero.loads import IndicialModel
 
 FUNCTIONS = ("lift_heave", "lift_torsion", "moment_heave", "moment_torsion")
@@ -550,6 +550,10 @@ def _check_b_bounds(b_bounds) -> tuple[float, float]:
     b_lo, b_hi = _checks.positive("b_bounds[0]", b_lo), _checks.positive("b_bounds[1]", b_hi)
     if b_lo >= b_hi:
         raise ValueError(f"b_bounds must be increasing, got {b_bounds!r}")
+    lo, hi = DECAY_RATE_RANGE
+    if b_lo < lo or b_hi > hi:
+        raise ValueError(f"b_bounds must lie in [{lo:g}, {hi:g}], the decay rates an "
+                         f"IndicialFunction may have, got {b_bounds!r}")
     return b_lo, b_hi
 
 

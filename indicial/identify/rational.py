@@ -38,7 +38,7 @@ import numpy as np
 
 from .._support import checks as _checks
 from ..aero.derivatives import ALL_NAMES, ExactDerivatives, FlutterDerivatives
-from ..aero.functions import IndicialFunction
+from ..aero.functions import DECAY_RATE_RANGE, IndicialFunction
 from ..aero.loads import LoadModel, LoadTerm
 
 #: (force, motion) entries: the derivatives (real part, imaginary part) of each, the
@@ -237,6 +237,10 @@ def fit_rational(derivatives, n_lags: int = 2, *, weights=None, decay_range=None
                   _checks.positive("decay_range[1]", decay_range[1]))
         if lo >= hi:
             raise ValueError(f"decay_range must be increasing, got {decay_range!r}")
+        if lo < DECAY_RATE_RANGE[0] or hi > DECAY_RATE_RANGE[1]:
+            raise ValueError(f"decay_range must lie in [{DECAY_RATE_RANGE[0]:g}, "
+                             f"{DECAY_RATE_RANGE[1]:g}], the decay rates an IndicialFunction "
+                             f"may have, got {decay_range!r}")
 
     if n_lags == 0:
         b = np.zeros(0)
