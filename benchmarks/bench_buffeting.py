@@ -86,7 +86,8 @@ def main(argv=None) -> int:
         "speedup_vs_spectral_first_call": t_spec / t_first}
     cov_err = max(abs(cov.rms[k] / ref.rms[k] - 1) for k in names)
     equal = None
-    for n_base, n_peak in ((25, 11), (50, 25), (100, 51), (200, 101), (400, 201), (800, 401)):
+    # from the smallest grid spectral() accepts (GRID_MINIMUM, 100 and 51)
+    for n_base, n_peak in ((100, 51), (200, 101), (400, 201), (800, 401)):
         t_eq, eq = _median(lambda: buf.spectral(U, nodes, n_base=n_base, n_peak=n_peak),
                            args.repeat)
         err = max(abs(eq.rms[k] / ref.rms[k] - 1) for k in names)

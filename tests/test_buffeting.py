@@ -364,6 +364,88 @@ def test_bad_input_names_the_parameter():
         buf.run(30.0, "montecarlo")
 
 
+@pytest.mark.parametrize("nodes, match", [
+    ([], r"nodes must be one or more positions along the span \[m\], x in \[0, 600\] m, "
+         r"got (\[\]|\(\))"),
+    ([True], r"nodes must be positions along the span \[m\], got True"),
+    ([0.0, 600.0], r"nodes: 0.0 is where no mode moves the deck .* x in \[0, 600\] m"),
+])
+def test_response_positions_that_would_drop_every_response_are_refused(nodes, match):
+    """nodes = [] and positions where every mode shape is 0 (the supports) gave an empty
+    RMS line; True was taken as x = 1 m."""
+    buf = Buffeting(_two_mode_bridge(), thin_airfoil(), 1.22, FLAT, TURB_11A, admittance="none")
+    with pytest.raises(ValueError, match=match):
+        buf.spectral(30.0, nodes=nodes)
+    with pytest.raises(ValueError, match=match):
+        Buffeting(_two_mode_bridge(), thin_airfoil(), 1.22, FLAT, TURB_11A, nodes=nodes)
+
+
+@pytest.mark.parametrize("n_base, n_peak, named", [(1, 1, "n_base"), (400, 50, "n_peak"),
+                                                   (0, 201, "n_base")])
+def test_a_spectral_grid_too_coarse_to_converge_is_refused(n_base, n_peak, named):
+    """spectral(15, n_base=1, n_peak=1) on 1.1a gave 0.823 m for 0.253: below (100, 51)
+    the resonant peaks are not resolved; the minimum is within 1 % of a converged grid."""
+    from indicial.wind.buffeting import GRID_MINIMUM
+
+    buf = Buffeting(SECTION_11A, thin_airfoil(), 1.22, FLAT, TURB_11A)
+    least = dict(zip(("n_base", "n_peak"), GRID_MINIMUM))[named]
+    with pytest.raises(ValueError, match=rf"{named} must be an integer >= {least}, got"):
+        buf.spectral(15.0, n_base=n_base, n_peak=n_peak)
+    coarse = buf.spectral(15.0, n_base=GRID_MINIMUM[0], n_peak=GRID_MINIMUM[1]).rms
+    fine = buf.spectral(15.0, n_base=1600, n_peak=801).rms
+    for name in ("vertical", "torsion"):
+        assert coarse[name] == pytest.approx(fine[name], rel=0.01)
+
+
+def _case_with(tmp_path, name, old, new):
+    import shutil
+
+    from indicial.cases.bridges import shipped_bridge_cases
+
+    src = shipped_bridge_cases()[name]
+    shutil.copytree(src.parent, tmp_path / name)
+    toml = tmp_path / name / src.name
+    text = toml.read_text(encoding="utf-8")
+    assert old in text
+    toml.write_text(text.replace(old, new), encoding="utf-8")
+    return toml
+
+
+def test_case_file_static_and_nodes_are_checked(tmp_path):
+    """An unknown key in [bridge.aerodynamics] static was ignored (a misspelt dCl would
+    silently be missing), and nodes = [true] was x = 1: errors naming the file, the key
+    and what is valid."""
+    from indicial.cases.bridges import BridgeCaseError
+    from indicial.wind.buffeting import read_buffeting_case
+
+    toml = _case_with(tmp_path, "iabse-1.1c", "Cm = 0.028,", "Cm = 0.028, dCL = 4.0,")
+    with pytest.raises(BridgeCaseError) as err:
+        read_buffeting_case(toml)
+    msg = str(err.value)
+    assert str(toml) in msg and "unknown key 'bridge.aerodynamics.static.dCL'" in msg
+    assert "valid: Cd, dCd, Cl, dCl, Cm, dCm, D" in msg
+    toml = _case_with(tmp_path / "s", "iabse-1.1c", "static = {", "static = 3  # {")
+    with pytest.raises(ValueError, match=r"static must be a table of Cd, dCd, Cl, dCl, Cm"):
+        read_buffeting_case(toml)
+    toml = _case_with(tmp_path / "b", "iabse-2a", "nodes = [0.0, -400.0]", "nodes = [true]")
+    with pytest.raises(ValueError) as err:
+        read_buffeting_case(toml)
+    msg = str(err.value)
+    assert str(toml) in msg and "[bridge.wind] nodes = [True]" in msg
+    assert "must be positions along the span [m], got True" in msg
+
+
+def test_cli_nodes_where_nothing_moves_is_an_error_before_the_output_folder(tmp_path, capsys):
+    from indicial.cli.entry import main
+
+    out = tmp_path / "buf"
+    assert main(["buffeting", "iabse-2a", "--U", "15", "--method", "spectral", "--nodes",
+                 "1348", "-1348", "--out", str(out), "--no-plot"]) == 2
+    err = capsys.readouterr().err
+    assert "--nodes 1348 -1348" in err and "'1348' is where no mode moves the deck" in err
+    assert not out.exists()
+
+
 @pytest.mark.skipif(not SHARED.is_dir(), reason="needs ../shared/data/iabse-tg31")
 def test_iabse_section_inputs_match_the_benchmark_file():
     import json

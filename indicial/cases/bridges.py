@@ -828,6 +828,8 @@ _KEYS = {
     "bridge.modes": ("file", "convention", "modal_mass", "modal_stiffness", "names"),
     "bridge.aerodynamics": ("kind", "pitch_inertia", "file", "deck", "theta", "pad", "D",
                             "static", "Cd", "dCd", "Cl", "dCl", "Cm", "dCm", "k_theta"),
+    # the buffeting forces' static coefficients (read_buffeting_case)
+    "bridge.aerodynamics.static": ("Cd", "dCd", "Cl", "dCl", "Cm", "dCm", "D"),
     # read by indicial.wind.buffeting.read_buffeting_case: Turbulence's keys, the admittance
     # and the default response positions along a bridge [m]
     "bridge.wind": ("kind", "Iu", "Iw", "Lu", "Lw", "Cu", "Cw", "admittance", "nodes"),
@@ -865,7 +867,9 @@ def parse_bridge_case(text: str, path=None, **options) -> BridgeCase:
         _fail(where, f"unknown top-level key '{extra[0]}' (a bridge case holds only [bridge])")
     b = k.table(data, "bridge")
     for prefix, valid in _KEYS.items():
-        sub = b if prefix == "bridge" else b.get(prefix.split(".")[1])
+        sub = b
+        for part in prefix.split(".")[1:]:
+            sub = sub.get(part) if isinstance(sub, dict) else None
         if isinstance(sub, dict):
             unknown = sorted(set(sub) - set(valid))
             if unknown:

@@ -104,7 +104,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     from .._support import files as _files
-    from ..wind.buffeting import read_buffeting_case
+    from ..wind.buffeting import node_shapes, read_buffeting_case
 
     started = time.time()
     overrides = {k: getattr(args, k) for k in ("Iu", "Iw", "Lu", "Lw", "Cu", "Cw")
@@ -116,6 +116,17 @@ def run(args) -> int:
         admittance = kuessner()
     bc = read_buffeting_case(args.case, admittance=admittance, turbulence=overrides)
     buf = bc.buffeting
+    nodes = args.nodes
+    if buf.structure.n_nodes == 1 and nodes is not None:
+        raise ValueError("--nodes: the case is a section (one strip); give --nodes only for "
+                         "a bridge")
+    if nodes is None and buf.nodes is not None:
+        nodes = list(buf.nodes)  # the case's own response positions
+    if args.nodes is not None:  # positions where the deck moves, or an error before --out
+        try:
+            node_shapes(buf.structure, nodes)
+        except ValueError as err:
+            raise ValueError(f"--nodes {' '.join(nodes)}: {err}") from None
     # the output folder is claimed before any work: an earlier result is kept unless
     # --force, as for every command (indicial._support.files.claim)
     names = ("buffeting.json", "buffeting-psd.png")
@@ -125,12 +136,6 @@ def run(args) -> int:
     if out != (args.out or wanted):
         print(f"indicial buffeting: {wanted} holds an earlier result (kept; --force replaces "
               f"it): writing to {out}", file=sys.stderr)
-    nodes = args.nodes
-    if buf.structure.n_nodes == 1 and nodes is not None:
-        raise ValueError("--nodes: the case is a section (one strip); give --nodes only for "
-                         "a bridge")
-    if nodes is None and buf.nodes is not None:
-        nodes = list(buf.nodes)  # the case's own response positions
     results, psds = [], []
     for U in args.U:
         for method in args.method:

@@ -277,20 +277,48 @@ def node_shapes(structure: ModalStructure, nodes):
         lo, hi = st.x[0], st.x[-1]
         mid = 0.5 * (lo + hi)
         nodes = [mid, 0.5 * (lo + mid)]
+    if isinstance(nodes, (str, bytes)) or not len(nodes):
+        raise ValueError(f"nodes must be one or more positions along the span [m], x in "
+                         f"[{st.x[0]:g}, {st.x[-1]:g}] m, got {nodes!r}")
     out = []
     for item in nodes:
-        label = item if isinstance(item, str) else f"{float(item):g}"
-        try:
-            xv = _checks.finite("nodes", float(item))
-        except (TypeError, ValueError):
+        try:  # a string as written (the command line's); True is not x = 1
+            xv = _checks.finite("nodes", float(item) if isinstance(item, str) else item)
+        except ValueError:
             raise ValueError(f"nodes must be positions along the span [m], got {item!r}") from None
+        label = item if isinstance(item, str) else f"{xv:g}"
         if not st.x[0] - 1e-9 <= xv <= st.x[-1] + 1e-9:
             raise ValueError(
                 f"nodes: {item!r} is outside the deck, x in [{st.x[0]:g}, {st.x[-1]:g}] m")
         shp = np.stack([[np.interp(xv, st.x, st.shapes[:, c, j]) for j in
                          range(st.n_coordinates)] for c in range(3)])
+        if not shp.any():
+            raise ValueError(
+                f"nodes: {item!r} is where no mode moves the deck (every mode shape is 0 "
+                f"there, e.g. a support), so it has no response; give positions where "
+                f"the modes move, between the supports of x in [{st.x[0]:g}, {st.x[-1]:g}] m")
         out.append((f"@{label}", shp))
     return out
+
+
+#: Smallest spectral grid, ``(n_base, n_peak)``: on the IABSE cases 1.1a, 1.1c and 2a
+#: (15-60 m/s) it gives the RMS within 0.7 % of a converged grid (1600, 801); (50, 21)
+#: is 3-7 % off and (1, 1) 2-6 times the answer.
+GRID_MINIMUM = (100, 51)
+
+
+def _grid_sizes(n_base, n_peak) -> tuple[int, int]:
+    """``n_base`` and ``n_peak`` checked against :data:`GRID_MINIMUM`."""
+    out = []
+    for name, value, least in zip(("n_base", "n_peak"), (n_base, n_peak), GRID_MINIMUM):
+        n = _checks.integer(name, value)
+        if n < least:
+            raise ValueError(
+                f"{name} must be an integer >= {least}, got {value!r}: fewer frequencies "
+                f"leave the resonant peaks unresolved (the RMS is within 1 % of a converged "
+                f"grid from n_base = {GRID_MINIMUM[0]}, n_peak = {GRID_MINIMUM[1]} on)")
+        out.append(n)
+    return out[0], out[1]
 
 
 # --------------------------------------------------------------------------- results
@@ -498,7 +526,15 @@ class Buffeting:
         return lo, hi
 
     def frequency_grid(self, U: float, band, n_base: int = 400, n_peak: int = 201) -> np.ndarray:
-        """Frequencies [Hz]: 0, a log grid over ``band`` and ``tan``-clustered points at each pole."""
+        """Frequencies [Hz]: 0, a log grid over ``band`` and ``tan``-clustered points at each pole.
+
+        Raises
+        ------
+        ValueError
+            If ``n_base < 100`` or ``n_peak < 51`` (:data:`GRID_MINIMUM`), or the band
+            does not cover the modes.
+        """
+        n_base, n_peak = _grid_sizes(n_base, n_peak)
         lo, hi = self.check_band(U, band)
         fr, decay = self.modal_frequencies(U)
         parts = [np.zeros(1), np.geomspace(lo, hi, n_base)]
@@ -578,7 +614,9 @@ class Buffeting:
             Integration band [Hz] (default ``(f_1 / 1000, 5 f_max)``, plus ``f = 0``);
             it must cover the in-wind natural frequencies.
         n_base, n_peak : int
-            Log-spaced points over the band, and points clustered at each pole.
+            Log-spaced points over the band, and points clustered at each pole; at
+            least 100 and 51 (:data:`GRID_MINIMUM`: fewer leave the resonant peaks
+            unresolved, and the RMS is wrong by up to several times).
         aerodynamics : {"model", "derivatives"}
             The self-excited forces of the load model (the same as the covariance and
             time methods), or the flutter derivatives themselves at each frequency (the
@@ -1219,6 +1257,9 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
         raise ValueError(
             f"coefficients: the case {case.name!r} has no static coefficients "
             f"([bridge.aerodynamics] static), which buffeting forces need")
+    if not isinstance(static, dict):
+        raise ValueError(f"{case.path}: [bridge.aerodynamics] static must be a table of Cd, "
+                         f"dCd, Cl, dCl, Cm, dCm (and D), got {static!r}")
     static = dict(static)
     if "D" in aero and "D" not in static:
         static["D"] = aero["D"]
@@ -1227,10 +1268,18 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
         static["Cm"], static["dCm"] = -static["Cm"], -static["dCm"]
         notes.append("Torsion alpha = +rx (the benchmark's recipe): its Cm and dCm enter with "
                      "reversed sign, i.e. the benchmark's flip with Cm, dCm as given.")
-    coefficients = StaticCoefficients.from_mapping(static)
+    try:
+        coefficients = StaticCoefficients.from_mapping(static)
+    except ValueError as err:
+        raise ValueError(f"{case.path}: [bridge.aerodynamics] static: {err}") from None
     wind = dict(table.get("wind", {}))  # its keys are checked by read_bridge_case
     adm = wind.pop("admittance", None)
     nodes = wind.pop("nodes", None)
+    if nodes is not None:  # the positions as the file gives them, or an error naming it
+        try:
+            node_shapes(case.structure, nodes)
+        except ValueError as err:
+            raise ValueError(f"{case.path}: [bridge.wind] nodes = {nodes!r}: {err}") from None
     base = wind
     if base:
         notes.append(f"Turbulence from the case file's [bridge.wind] table: {base}.")
