@@ -97,23 +97,23 @@ def test_bad_terms(terms, match):
         IndicialFunction(terms)
 
 
-@pytest.mark.parametrize("b", [1e300, 1.01e6, 0.99e-6, 1e-300])
+@pytest.mark.parametrize("b", [1e300, 3e11, 5e-11, 1e-300])
 def test_decay_rates_outside_the_range_the_state_space_resolves_are_refused(b):
     """b = 1e300 gave a state-space divergence at 0.1 m/s and b = 1e-300 one at 1e-7
-    m/s where p-k found flutter: such a group is instantaneous or never decays, and
-    round-off decides the lag root. Refused, naming the term and the valid range."""
-    with pytest.raises(ValueError, match=r"terms\[1\] b_2 must lie in \[1e-06, 1e\+06\]"):
+    m/s where p-k found flutter, and 3e11 missed the flutter at 15.6 m/s: round-off
+    decides the lag root. Refused, naming the term and the valid range."""
+    with pytest.raises(ValueError, match=r"terms\[1\] b_2 must lie in \[1e-10, 1e\+11\], got .*round-off"):
         IndicialFunction([(0.3, 0.5), (0.2, b)])
 
 
 def test_at_the_decay_rate_bounds_state_space_and_p_k_agree():
     """The bounds are inside the range the state space resolves: the streamlined model
-    with its lift-heave rate at 1e6 or 1e-6 has the same onset by the state space as by p-k
+    with its lift-heave rate at 1e11 or 1e-10 has the same onset by the state space as by p-k
     with the model's own derivatives."""
     from indicial import IndicialModel, eigen_flutter, flutter_onset, presets
 
     s, m = presets.STREAMLINED_SECTION, presets.STREAMLINED_MODEL
-    for b in (1e6, 1e-6):
+    for b in (1e11, 1e-10):
         fn = IndicialFunction([(m.lift_heave.terms[0][0], b)])
         model = IndicialModel(m.CL_slope, m.CM_slope, fn, m.lift_torsion, m.moment_heave,
                               m.moment_torsion)

@@ -617,7 +617,7 @@ def test_flutter_weights_follow_the_sensitivity():
          "U_range must be increasing"),
         ({"section": presets.BLUFF_SECTION, "rho": 1.25, "U_range": 5.0},
          "U_range must be a pair"),
-        ({"b_bounds": (0.1, 1e300)}, r"b_bounds must lie in \[1e-06, 1e\+06\]"),
+        ({"b_bounds": (0.1, 1e300)}, r"b_bounds must lie in \[1e-10, 1e\+11\]"),
     ],
 )
 def test_bad_structure_input(kwargs, match):

@@ -53,7 +53,7 @@ def test_quasi_steady_fit_has_no_lag_states():
     (dict(weights={"Q7": 1.0}), "unknown derivatives"),
     (dict(U_red_range=(50.0, 60.0)), "U_red_range"),
     (dict(decay_range=(1.0, 0.5)), "decay_range must be increasing"),
-    (dict(decay_range=(1e-8, 1.0)), r"decay_range must lie in \[1e-06, 1e\+06\]"),
+    (dict(decay_range=(1e-12, 1.0)), r"decay_range must lie in \[1e-10, 1e\+11\]"),
     (dict(n_lags=12, decay_range=(0.1, 1.0)), "1.5x apart"),
 ])
 def test_bad_input(kwargs, match):

@@ -17,17 +17,18 @@ import numpy as np
 
 from .._support import checks as _checks
 
-#: Decay rates ``b_i`` an indicial function may have [-, per half-chord of travel]. The
-#: reduced frequencies ``k = omega (B/2) / U`` of decks and aerofoils lie in about
-#: 0.003-30 (``U/(f B)`` 0.1-1000); the bounds are four to five decades beyond. A faster
-#: group has decayed within 1e-6 half-chords (its transfer ``a_i ik / (b_i + ik)`` is
-#: below 1e-5 a_i at k = 10: leave it out); a slower one has not decayed after 1e6
-#: (hours of wind at full scale: over any motion it is the constant ``a_i``). Beyond
-#: them the state space breaks: its lag eigenvalues ``-b_i U / (B/2)`` must stay
-#: representable against the structural ``i omega`` in one eigenvalue problem, and
-#: ``b = 1e300`` drowns the structural roots in round-off (a divergence at 0.1 m/s)
-#: while ``b = 1e-300`` puts a lag root at 0 that round-off makes unstable.
-DECAY_RATE_RANGE = (1e-6, 1e6)
+#: Decay rates ``b_i`` an indicial function may have [-, per half-chord of travel]:
+#: where the state space, whose lag roots ``-b_i U / (B/2)`` share one eigenvalue
+#: problem with the structure's ``i omega``, still resolves the structural roots.
+#: Measured on the streamlined section (B/D = 12.5 model with two of its groups at
+#: ``b``): the state-space onset equals the p-k onset for ``b`` from 1e-12 to 1e11 (the
+#: quasi-steady terms written as lags of tests/test_flutter.py); from 3e11 the lag roots
+#: (about 1e13 1/s) bury the flutter root's growth in round-off, and at 1e-20 a lag
+#: root within round-off of 0 comes out unstable (a divergence at 0.1-0.9 m/s). Either
+#: way the group means nothing for a deck, whose reduced frequencies ``omega (B/2) / U``
+#: are about 0.003-30: a faster one has decayed at once (leave it out: its transfer
+#: ``a_i ik / (b_i + ik)`` is 0), a slower one never decays (a constant).
+DECAY_RATE_RANGE = (1e-10, 1e11)
 
 
 @dataclass(frozen=True)
@@ -38,17 +39,17 @@ class IndicialFunction:
     ----------
     terms : sequence of (a_i, b_i)
         The exponential groups; ``a_i`` any sign, ``b_i`` (a memory that fades) in
-        ``[1e-6, 1e6]`` (:data:`DECAY_RATE_RANGE`: beyond, a group is instantaneous or
-        never decays against the reduced frequencies of any deck, and the state space
-        cannot resolve its lag root against the structure's). An empty sequence gives
-        the quasi-steady function ``Phi = a0``.
+        ``[1e-10, 1e11]`` (:data:`DECAY_RATE_RANGE`: beyond, the state space cannot
+        resolve the lag root against the structure's roots, and the group is
+        instantaneous or never decays against the reduced frequencies of any deck).
+        An empty sequence gives the quasi-steady function ``Phi = a0``.
     a0 : float, optional
         The asymptotic (quasi-steady) value, 1 in all of the paper's tables.
 
     Raises
     ------
     ValueError
-        If a coefficient is not finite, a ``b_i`` is outside ``[1e-6, 1e6]``, or a term
+        If a coefficient is not finite, a ``b_i`` is outside ``[1e-10, 1e11]``, or a term
         is not a pair.
 
     Examples
@@ -82,11 +83,11 @@ class IndicialFunction:
             lo, hi = DECAY_RATE_RANGE
             if not lo <= b <= hi:
                 raise ValueError(
-                    f"terms[{i}] b_{i + 1} must lie in [{lo:g}, {hi:g}] (a decay rate per "
-                    f"half-chord of travel; decks have reduced frequencies 0.003-30), got "
-                    f"{b!r}: a faster group has decayed at once (leave it out), a slower "
-                    f"one never decays (a constant), and the state space cannot resolve "
-                    f"either lag root against the structure's frequencies"
+                    f"terms[{i}] b_{i + 1} must lie in [{lo:g}, {hi:g}], got {b!r}: beyond, "
+                    f"the state space's lag root -b U/(B/2) is lost in round-off against "
+                    f"the structure's frequencies; for a deck (reduced frequencies "
+                    f"0.003-30) a faster group has decayed at once (leave it out) and a "
+                    f"slower one never decays (a constant)"
                 )
             clean.append((a, b))
         object.__setattr__(self, "terms", tuple(clean))
