@@ -45,6 +45,7 @@ import numpy as np
 
 from .._support import checks as _checks
 from ..aero.derivatives import NAMES, FlutterDerivatives
+from ..aero.functions import DECAY_RATE_RANGE
 
 _GRID = 9  # decay rates per function in the screening grid
 #: default lower bound of the decay rates: the lowest reduced frequency k of the data
@@ -136,6 +137,10 @@ def _check_rate_range(name: str, value) -> tuple[float, float]:
     lo, hi = _checks.positive(f"{name}[0]", lo), _checks.positive(f"{name}[1]", hi)
     if lo >= hi:
         raise ValueError(f"{name} must be increasing, got {value!r}")
+    low, high = DECAY_RATE_RANGE
+    if lo < low or hi > high:
+        raise ValueError(f"{name} must lie in [{low:g}, {high:g}], the decay rates an "
+                         f"IndicialFunction may have, got {value!r}")
     return lo, hi
 
 

@@ -77,7 +77,8 @@ class ModalStructure:
     ------
     ValueError
         On shapes or sizes that do not agree, a mass matrix that is not symmetric
-        positive definite, non-finite entries, or a width that is not positive.
+        positive definite, non-finite entries, negative weights or weights that are all
+        0 (no aerodynamic force), or a width that is not positive.
     """
 
     mass: np.ndarray
@@ -126,6 +127,11 @@ class ModalStructure:
             raise ValueError(f"weights must have one value per node ({n_nodes}), got {w.size}")
         if (w < 0).any():
             raise ValueError(f"weights must be >= 0, got {_checks.show(w[w < 0][0])}")
+        if not w.any():
+            raise ValueError(
+                f"weights must not all be 0 (got {w.tolist()}): the span integral would "
+                f"remove every aerodynamic force; a single strip (a section) has weight 1 m"
+            )
         x = np.arange(n_nodes, dtype=float) if self.x is None else _checks.finite_array(
             "x", self.x, ndim=1)
         if x.shape != (n_nodes,):
@@ -182,6 +188,9 @@ class ModalStructure:
         weights : array_like, shape (n_nodes,), optional
             Weights of the span integral at the nodes [m]; default the trapezoidal rule
             on ``x`` (:func:`span_weights`, the IABSE benchmark's choice for flutter).
+            A single node is a section: its default weight is the unit span, 1 m, so
+            that ``modal_mass`` is per metre and the structure is the
+            :class:`~indicial.Section` with the same properties.
 
         Raises
         ------
@@ -265,6 +274,17 @@ class ModalStructure:
         """Whether any coordinate moves the deck laterally."""
         return bool(np.any(self.shapes[:, 0]))
 
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        """Structural damping ratio of each coordinate, ``C_ii / (2 sqrt(K_ii M_ii))`` [-].
+
+        The ratio :meth:`with_damping` and :meth:`from_modes` build the damping from
+        (0 for a coordinate without stiffness).
+        """
+        scale = 2 * np.sqrt(np.abs(np.diag(self.stiffness)) * np.diag(self.mass))
+        c = np.diag(self.damping)
+        return np.divide(c, scale, out=np.zeros_like(c), where=scale > 0)
+
     def with_damping(self, zeta) -> "ModalStructure":
         """The structure with structural damping ratio ``zeta`` in every coordinate.
 
@@ -272,16 +292,60 @@ class ModalStructure:
         coupled coordinates (a section with static unbalance) each coordinate's own
         ``2 zeta sqrt(k_ii m_ii)`` on the diagonal, as :class:`~indicial.Section` does.
 
+        Parameters
+        ----------
+        zeta : float or array_like, shape (N,)
+            One ratio for every coordinate, or one per coordinate [-], in ``[0, 1)``.
+
         Raises
         ------
         ValueError
-            If ``zeta`` is not in ``[0, 1)``.
+            If a ratio is not in ``[0, 1)`` or an array has not one value per coordinate.
         """
         import dataclasses
 
-        zeta = _checks.in_range("damping", zeta, 0.0, 1.0, hi_open=True)
+        N = self.n_coordinates
+        if np.ndim(zeta) == 0:
+            zeta = np.full(N, _checks.in_range("damping", zeta, 0.0, 1.0, hi_open=True))
+        else:
+            zeta = _checks.finite_array("damping", zeta, ndim=1)
+            if zeta.shape != (N,):
+                raise ValueError(f"damping must have one ratio per coordinate ({N}), got "
+                                 f"{zeta.size}")
+            for j, z in enumerate(zeta):
+                _checks.in_range(f"damping[{j}]", z, 0.0, 1.0, hi_open=True)
         c = 2 * zeta * np.sqrt(np.diag(self.stiffness) * np.diag(self.mass))
         return dataclasses.replace(self, damping=np.diag(c))
+
+    def scaled(self, frequency: float = 1.0, mass: float = 1.0) -> "ModalStructure":
+        """The structure with every natural frequency and every mass scaled.
+
+        ``M -> mass M``, ``K -> mass frequency^2 K`` and ``C -> mass frequency C``: the
+        frequencies are ``frequency`` times the structure's, the masses and inertias
+        (hence the mass ratio to the air) ``mass`` times; the damping ratios and the mode
+        shapes are unchanged.
+
+        Parameters
+        ----------
+        frequency, mass : float, optional
+            Factors [-], finite and > 0; default 1.
+
+        Raises
+        ------
+        ValueError
+            If a factor is not a finite number > 0, or the scaled matrices overflow.
+        """
+        import dataclasses
+
+        fs = _checks.positive("frequency", frequency)
+        ms = _checks.positive("mass", mass)
+        with np.errstate(over="ignore", invalid="ignore"):
+            M, C, K = (ms * self.mass, ms * fs * self.damping,
+                       ms * np.float64(fs)**2 * self.stiffness)
+        if not all(np.isfinite(a).all() for a in (M, C, K)):
+            raise ValueError(f"frequency = {fs!r} and mass = {ms!r} make the structure's "
+                             f"matrices overflow; scale factors are of order 1")
+        return dataclasses.replace(self, mass=M, damping=C, stiffness=K)
 
     def select(self, indices) -> "ModalStructure":
         """The structure restricted to some coordinates (a subset of the modes).
@@ -357,14 +421,20 @@ def span_weights(x) -> np.ndarray:
     """Trapezoidal-rule weights of the span integral on increasing nodes ``x`` [m].
 
     Second-order accurate for smooth shapes: halving the node spacing divides the error
-    of the modal integrals by about four (the tests show it on sine modes).
+    of the modal integrals by about four (the tests show it on sine modes). A single
+    node has no span to integrate over: it stands for a section, one strip of unit
+    length, and its weight is 1 m (the rule's 0 would drop every aerodynamic force).
 
     Examples
     --------
     >>> span_weights([0.0, 1.0, 3.0]).tolist()
     [0.5, 1.5, 1.0]
+    >>> span_weights([0.0]).tolist()
+    [1.0]
     """
     x = _checks.increasing("x", x)
+    if x.size == 1:
+        return np.ones(1)
     w = np.zeros(x.size)
     dx = np.diff(x)
     w[:-1] += dx / 2
