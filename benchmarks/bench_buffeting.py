@@ -43,7 +43,7 @@ def _median(fn, repeat):
 def main(argv=None) -> int:
     import numpy as np
 
-    from indicial.wind.buffeting import read_buffeting_case
+    from indicial.cases.buffeting import read_buffeting_case
     from indicial.analysis.response import simulate
     from indicial.wind.turbulence import simulate_wind
 

@@ -23,14 +23,10 @@ import numpy as np
 import pytest
 
 from indicial import Section, kuessner, simulate, thin_airfoil
-from indicial.wind.buffeting import (
-    Buffeting,
-    StaticCoefficients,
-    davenport_admittance,
-    frequency_response,
-    sears,
-    white_noise_response,
-)
+from indicial.aero.static import StaticCoefficients
+from indicial.wind.admittance import davenport_admittance, sears
+from indicial.wind.buffeting import Buffeting
+from indicial.wind.random_response import frequency_response, white_noise_response
 from indicial.structure.modal import ModalStructure
 from indicial.wind.turbulence import Turbulence, synthesize
 
@@ -181,7 +177,7 @@ def test_section_covariance_equals_spectral_within_1_percent(admittance):
 
 
 def test_frequency_response_from_derivatives_equals_the_models_own():
-    from indicial.wind.buffeting import derivative_frequency_response
+    from indicial.wind.random_response import derivative_frequency_response
 
     # a load model's own derivatives, tabulated densely: the p-k impedance built from them
     # is the state-space model's frequency response (interpolation error only)
@@ -298,7 +294,7 @@ def test_coherence_model_matches_the_exponential_coherence_and_says_when_it_cann
 
 
 def test_iabse_2a_covariance_equals_spectral_within_1_percent():
-    from indicial.wind.buffeting import read_buffeting_case
+    from indicial.cases.buffeting import read_buffeting_case
 
     buf = read_buffeting_case("iabse-2a").buffeting
     U, nodes = 45.0, [0.0, -406.0]
@@ -406,7 +402,7 @@ def test_cli_buffeting_writes_rms_per_method_and_speed(tmp_path, capsys):
 def test_cli_buffeting_spectral_with_the_derivatives_themselves(tmp_path):
     import json
 
-    from indicial.wind.buffeting import read_buffeting_case
+    from indicial.cases.buffeting import read_buffeting_case
     from indicial.cli.entry import main
 
     out = tmp_path / "buf"
@@ -436,7 +432,7 @@ IABSE_11A_PSD = {
 
 @pytest.mark.parametrize("U", sorted(IABSE_11A_PSD))
 def test_iabse_11a_response_spectra_match_the_published_ones(U):
-    from indicial.wind.buffeting import read_buffeting_case
+    from indicial.cases.buffeting import read_buffeting_case
 
     buf = read_buffeting_case("iabse-1.1a").buffeting  # shipped case, benchmark turbulence
     f = np.array(IABSE_11A_F)

@@ -43,7 +43,8 @@ import numpy as np
 import pytest
 
 from indicial.cases.bridges import read_bridge_case
-from indicial.wind.buffeting import node_shapes, read_buffeting_case
+from indicial.cases.buffeting import read_buffeting_case
+from indicial.wind.span import node_shapes
 from indicial.aero.derivatives import ALL_NAMES
 
 B = 31.0  # deck width of both steps [m]
@@ -325,7 +326,7 @@ def test_library_impedance_from_derivatives_is_this_files(name):
     # impedance_from_derivatives above is written from Scanlan & Tomko's forces on purpose,
     # independently of the library's derivative_frequency_response (which reuses the
     # multimode p-k's aerodynamic matrices): the two agree
-    from indicial.wind.buffeting import derivative_frequency_response
+    from indicial.wind.random_response import derivative_frequency_response
 
     buf, case = buffeting(name), read_bridge_case(name)
     f = F_RS_11C[1:] if name == "iabse-1.1c" else F_RS_2A

@@ -19,7 +19,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.signal import csd, welch
 
-from indicial.wind.buffeting import davenport_admittance
+from indicial.wind.admittance import davenport_admittance
 from indicial.wind.turbulence import (
     SPECTRA,
     Turbulence,

@@ -37,7 +37,7 @@ import matplotlib.pyplot as plt
 
 import indicial
 from indicial.wind.turbulence import fit_filter, reduced_spectrum
-from indicial.wind.buffeting import davenport_admittance
+from indicial.wind.admittance import davenport_admittance
 
 QUICK = os.environ.get("INDICIAL_TUTORIAL_QUICK") == "1"
 OUT = Path(os.environ.get("INDICIAL_TUTORIAL_OUT", "tutorial-output")) / "buffeting"

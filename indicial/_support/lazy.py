@@ -28,7 +28,9 @@ def exports(package: str, names: dict[str, str], modules: dict[str, str] | None 
         The package's dotted name (``__name__`` in its ``__init__``).
     names : dict
         Public name -> the module that defines it, relative to ``package``
-        (``"aero.functions"``).
+        (``"aero.functions"``); one with leading dots is a relative import from
+        ``package`` (``"..aero.static"`` from ``indicial.wind`` is ``indicial.aero.static``),
+        for a name a subpackage serves from a lower layer.
     modules : dict, optional
         Public submodule name -> the module it is, relative to ``package``: lets a
         module be reached under a name other than its file's (``indicial.presets``
@@ -38,7 +40,10 @@ def exports(package: str, names: dict[str, str], modules: dict[str, str] | None 
 
     def __getattr__(name: str):
         if name in names:
-            value = getattr(importlib.import_module(f"{package}.{names[name]}"), name)
+            where = names[name]
+            module = (importlib.import_module(where, package) if where.startswith(".")
+                      else importlib.import_module(f"{package}.{where}"))
+            value = getattr(module, name)
         elif name in modules:
             value = importlib.import_module(f"{package}.{modules[name]}")
         else:

@@ -5,7 +5,8 @@
 * :mod:`~indicial.aero.derivatives`: flutter derivatives, tabulated or exact;
 * :mod:`~indicial.aero.conventions`: Scanlan's and the library's conventions, quasi-steady slopes;
 * :mod:`~indicial.aero.loads`: time-domain load models (indicial and general);
-* :mod:`~indicial.aero.thin_airfoil`: the thin-airfoil and Lin formulations.
+* :mod:`~indicial.aero.thin_airfoil`: the thin-airfoil and Lin formulations;
+* :mod:`~indicial.aero.static`: static force coefficients and the gusts' load matrix.
 """
 
 from .._support.lazy import exports
@@ -31,6 +32,7 @@ _NAMES = {
     "as_load_model": "loads",
     "thin_airfoil": "thin_airfoil",
     "lin_model": "thin_airfoil",
+    "StaticCoefficients": "static",
 }
 
 __all__ = sorted(_NAMES)

@@ -2,6 +2,7 @@
 
 * :mod:`~indicial.cases.sections`: section case files (TOML) and the shipped cases;
 * :mod:`~indicial.cases.bridges`: bridge case files, Polimi derivative tables and mode shapes;
+* :mod:`~indicial.cases.buffeting`: a buffeting model from a bridge case;
 * :mod:`~indicial.cases.derivative_csv`: the flutter-derivative CSV format;
 * :mod:`~indicial.cases.presets`: the paper's sections and models (Tables 1-9);
 * ``shipped/``: the case files that come with the package, each with its source.
@@ -31,6 +32,8 @@ _NAMES = {
     "read_mode_shapes": "bridges",
     "read_polimi_derivatives": "bridges",
     "shipped_bridge_cases": "bridges",
+    "BuffetingCase": "buffeting",
+    "read_buffeting_case": "buffeting",
     "read_flutter_derivatives": "derivative_csv",
     "write_flutter_derivatives": "derivative_csv",
 }

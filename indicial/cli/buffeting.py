@@ -104,7 +104,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     from .._support import files as _files
-    from ..wind.buffeting import read_buffeting_case
+    from ..cases.buffeting import read_buffeting_case
 
     started = time.time()
     overrides = {k: getattr(args, k) for k in ("Iu", "Iw", "Lu", "Lw", "Cu", "Cw")

@@ -1,7 +1,15 @@
 """Wind: turbulence and the buffeting response it drives.
 
 * :mod:`~indicial.wind.turbulence`: spectra, coherence, shaping filters and simulated wind fields;
+* :mod:`~indicial.wind.admittance`: aerodynamic admittance (Davenport, Sears, indicial);
+* :mod:`~indicial.wind.coherence_model`: the rational coherence model of the modal load matrix;
+* :mod:`~indicial.wind.random_response`: frequency response and white-noise covariance;
+* :mod:`~indicial.wind.span`: load points along the span and response points;
 * :mod:`~indicial.wind.buffeting`: buffeting by the spectral, covariance (Lyapunov) and time methods.
+
+The static coefficients (:class:`~indicial.aero.static.StaticCoefficients`) are
+aerodynamics and live in :mod:`indicial.aero`; buffeting cases read from a bridge case
+file (:func:`~indicial.cases.buffeting.read_buffeting_case`) in :mod:`indicial.cases`.
 """
 
 from .._support.lazy import exports
@@ -19,20 +27,18 @@ _NAMES = {
     "synthesize": "turbulence",
     "simulate_wind": "turbulence",
     "coherent_products": "turbulence",
-    "StaticCoefficients": "buffeting",
-    "davenport_admittance": "buffeting",
-    "sears": "buffeting",
-    "span_points": "buffeting",
-    "node_shapes": "buffeting",
+    "StaticCoefficients": "..aero.static",
+    "davenport_admittance": "admittance",
+    "sears": "admittance",
+    "span_points": "span",
+    "node_shapes": "span",
     "BuffetingResult": "buffeting",
     "Buffeting": "buffeting",
-    "CoherenceModel": "buffeting",
-    "white_noise_covariance": "buffeting",
-    "derivative_frequency_response": "buffeting",
-    "frequency_response": "buffeting",
-    "white_noise_response": "buffeting",
-    "BuffetingCase": "buffeting",
-    "read_buffeting_case": "buffeting",
+    "CoherenceModel": "coherence_model",
+    "white_noise_covariance": "random_response",
+    "derivative_frequency_response": "random_response",
+    "frequency_response": "random_response",
+    "white_noise_response": "random_response",
 }
 
 __all__ = sorted(_NAMES)

@@ -17,18 +17,12 @@ the angle of attack by ``w / V``), the forces per unit length in the library's s
 ``C_D`` on the depth ``D``, ``C_L`` on ``B``, ``C_M`` on ``B^2`` (nose-up), slopes per
 radian: the IABSE TG3.1 benchmark's load matrix (``conventions.json``) with its moment
 row negated, since its moment is ``rx`` (nose-down for wind along ``+y``) and the
-library's is nose-up. The admittance ``chi`` multiplies the force **amplitude** (it
-enters the PSD squared):
-
-* ``"none"``: ``chi = 1`` (quasi-steady);
-* ``"davenport"``: ``chi(x) = 2 (7x - 1 + e^{-7x}) / (7x)^2``, ``x = f B / V`` (the
-  benchmark's choice, the same for every entry);
-* ``"sears"``: Sears' function ``S(k) = [J0(k) - i J1(k)] C(k) + i J1(k)``,
-  ``k = 2 pi f b / V`` (thin airfoil, gust referred to mid-chord);
-* an :class:`~indicial.IndicialFunction` ``Psi`` (e.g. :func:`~indicial.kuessner`):
-  the forces are ``Psi * d(gust)`` in ``s = V t / b``, i.e. lag states
-  ``dz/dt = (V/b)(gust/V - b_i z)`` like the self-excited forces; ``chi(k) =
-  Psi.transfer(k)``.
+library's is nose-up (:class:`~indicial.aero.static.StaticCoefficients`). The admittance
+``chi`` multiplies the force **amplitude** (it enters the PSD squared): ``"none"``
+(quasi-steady), ``"davenport"`` (the benchmark's), ``"sears"`` or an
+:class:`~indicial.IndicialFunction` ``Psi`` such as :func:`~indicial.kuessner`, whose
+lag states enter the model like the self-excited forces'
+(:mod:`indicial.wind.admittance`).
 
 Generalised forces: ``Q = integral Phi(x)^T diag(1, -1, 1) F(x) dx`` on the span, by
 Gauss points on each element between deck nodes with linearly interpolated mode shapes
@@ -46,13 +40,11 @@ Response
 * :meth:`Buffeting.covariance`: one LTI system (structure, self-excited lag states,
   admittance lag states, turbulence filters driven by white noise); the stationary
   covariance from one Lyapunov equation. The spanwise coherence enters by a rational
-  model of the modal load matrix per unit gust spectrum,
-  ``K(n) = E R(n) E^T ~ K_inf + sum_j K_j / (1 + (n / n_j)^2)`` in the reduced frequency
-  ``n = f L / V``: fixed real poles a constant ratio apart, symmetric matrices ``K_j``
-  from one linear least-squares fit (:meth:`Buffeting.coherence_model`). Each term is
-  the gust filter followed by a first-order low-pass, times a constant matrix; the
-  covariance is linear in the load spectrum, so the terms add up in the Lyapunov
-  equation's source. ``coherence_error`` reports the model's largest relative
+  model of the modal load matrix per unit gust spectrum in the reduced frequency
+  ``n = f L / V`` (:mod:`indicial.wind.coherence_model`, :meth:`Buffeting.coherence_model`):
+  each term is the gust filter followed by a first-order low-pass, times a constant
+  matrix; the covariance is linear in the load spectrum, so the terms add up in the
+  Lyapunov equation's source. ``coherence_error`` reports the model's largest relative
   Frobenius error over the band (0 for a section, where ``K`` is constant; about
   5e-4 on IABSE 2a with poles a factor 2 apart), ``filter_error`` the filters' own.
   On IABSE 2a the covariance RMS is within 0.3 % of the converged spectral RMS at 15,
@@ -70,14 +62,9 @@ References
 A.G. Davenport, "Buffeting of a suspension bridge by storm winds", J. Struct. Div. ASCE
 88 (1962) 233-268. R.H. Scanlan, "The action of flexible bridges under wind, II:
 buffeting theory", J. Sound Vib. 60 (1978) 201-211, doi:10.1016/S0022-460X(78)80029-7.
-W.R. Sears, "Some aspects of non-stationary airfoil theory and its practical
-application", J. Aeronaut. Sci. 8 (1941) 104-108.
 L. Caracoglia, N.P. Jones, "Time domain vs. frequency domain characterization of
 aeroelastic forces for bridge deck sections", J. Wind Eng. Ind. Aerodyn. 91 (2003)
 371-402, doi:10.1016/S0167-6105(02)00399-6.
-B. Gustavsen, A. Semlyen, "Rational approximation of frequency domain responses by vector
-fitting", IEEE Trans. Power Delivery 14 (1999) 1052-1061 (its residue step, with the
-poles fixed, is the coherence model's fit).
 """
 
 from __future__ import annotations
@@ -89,208 +76,47 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._support import checks as _checks
-from ..aero.functions import IndicialFunction, theodorsen
-from ..structure.modal import _FORCE_ON_DOF, ModalStructure, as_structure
+from ..aero.static import StaticCoefficients
+from ..structure.modal import _FORCE_ON_DOF, as_structure
+from .admittance import (
+    ADMITTANCES,
+    _admittance_kind,
+    _cascade_indicial,
+    _gust_filter,
+    davenport_admittance,
+    sears,
+)
+from .coherence_model import CoherenceModel, _fit_coherence
+from .random_response import (
+    _filtered_noise_covariance,
+    _frequency_response,
+    derivative_frequency_response,
+    frequency_response,
+    white_noise_covariance,
+    white_noise_response,
+)
+from .span import node_shapes, span_points
 from .turbulence import (
     COMPONENTS,
     Turbulence,
     coherent_products,
-    fit_filter,
-    reduced_spectrum,
     scaled_matrices,
     simulate_wind,
     synthesize,
 )
 
-ADMITTANCES = ("none", "davenport", "sears")
+#: this module's own names, and those it held before they moved to their own modules
+#: (imports of the deprecated ``indicial.buffeting`` still find them here)
+__all__ = [
+    "ADMITTANCES", "AERODYNAMICS", "METHODS", "RESPONSES", "Buffeting", "BuffetingResult",
+    "CoherenceModel", "StaticCoefficients", "davenport_admittance", "sears", "span_points",
+    "node_shapes", "white_noise_covariance", "derivative_frequency_response",
+    "frequency_response", "white_noise_response",
+]
+
 AERODYNAMICS = ("model", "derivatives")
-#: Shaping-filter fits shared by every model with the same target (:meth:`Buffeting._fit`),
-#: oldest dropped first beyond 64.
-_FITS: dict = {}
 METHODS = ("spectral", "covariance", "time")
 RESPONSES = ("lateral", "vertical", "torsion")
-
-
-# --------------------------------------------------------------------------- forces
-
-
-@dataclass(frozen=True)
-class StaticCoefficients:
-    """Static force coefficients of the deck at its mean angle of attack.
-
-    Parameters
-    ----------
-    Cd, dCd : float
-        Drag coefficient on the depth ``D`` and its slope [1/rad].
-    Cl, dCl : float
-        Lift coefficient (up) on the width ``B`` and its slope [1/rad].
-    Cm, dCm : float
-        Moment coefficient (nose-up) on ``B^2`` and its slope [1/rad].
-    D : float, optional
-        Reference depth of the drag [m]; default the width ``B`` of the structure.
-
-    Examples
-    --------
-    The Storebaelt deck of IABSE TG3.1 step 1.1c:
-
-    >>> from indicial.wind.buffeting import StaticCoefficients
-    >>> c = StaticCoefficients(Cd=0.59675, dCd=2.0925, Cl=0.067, dCl=4.37, Cm=0.028, dCm=1.17, D=4.0)
-    >>> c.matrix(31.0).shape
-    (3, 2)
-    """
-
-    Cd: float = 0.0
-    dCd: float = 0.0
-    Cl: float = 0.0
-    dCl: float = 0.0
-    Cm: float = 0.0
-    dCm: float = 0.0
-    D: float | None = None
-
-    def __post_init__(self):
-        for nm in ("Cd", "dCd", "Cl", "dCl", "Cm", "dCm"):
-            object.__setattr__(self, nm, _checks.finite(nm, getattr(self, nm)))
-        if self.D is not None:
-            object.__setattr__(self, "D", _checks.positive("D", self.D))
-
-    @classmethod
-    def from_mapping(cls, values) -> "StaticCoefficients":
-        """From a mapping with keys ``Cd, dCd, Cl, dCl, Cm, dCm`` (and optionally ``D``).
-
-        Raises
-        ------
-        ValueError
-            If a coefficient is missing (buffeting forces need all six).
-        """
-        missing = [k for k in ("Cd", "dCd", "Cl", "dCl", "Cm", "dCm") if k not in values]
-        if missing:
-            raise ValueError(
-                f"static coefficients missing for the buffeting forces: {', '.join(missing)} "
-                f"(give Cd, dCd, Cl, dCl, Cm, dCm; 0 where a force has none)")
-        return cls(**{k: values[k] for k in ("Cd", "dCd", "Cl", "dCl", "Cm", "dCm")},
-                   D=values.get("D"))
-
-    def matrix(self, B: float) -> np.ndarray:
-        """The load matrix over ``rho V B / 2`` (rows drag, lift, moment; columns u, w)."""
-        B = _checks.positive("B", B)
-        r = (B if self.D is None else self.D) / B
-        return np.array([
-            [2 * r * self.Cd, r * self.dCd - self.Cl],
-            [2 * self.Cl, self.dCl + r * self.Cd],
-            [2 * B * self.Cm, B * self.dCm],
-        ])
-
-
-def davenport_admittance(x) -> np.ndarray:
-    """Davenport's admittance ``chi(x) = 2 (7x - 1 + exp(-7x)) / (7x)^2``, ``x = f B / V``.
-
-    It multiplies the force amplitude (the benchmark's use); ``chi(0) = 1``.
-
-    Examples
-    --------
-    >>> from indicial.wind.buffeting import davenport_admittance
-    >>> float(davenport_admittance(0.0)), round(float(davenport_admittance(1.0)), 4)
-    (1.0, 0.2449)
-    """
-    x = _checks.non_negative_array("x", x)
-    y = 7.0 * x
-    out = np.ones(y.shape)
-    small = y < 1e-4
-    ys = y[~small]
-    out[~small] = 2.0 * (ys - 1.0 + np.exp(-ys)) / ys**2
-    out[small] = 1.0 - y[small] / 3.0  # series 1 - y/3 + y^2/12
-    return out
-
-
-def sears(k) -> np.ndarray:
-    """Sears' function ``[J0(k) - i J1(k)] C(k) + i J1(k)`` at ``k = omega b / V``.
-
-    The lift on a thin airfoil in a sinusoidal vertical gust, referred to mid-chord,
-    over its quasi-steady value. ``|S|^2 ~ 1 / (1 + 2 pi k)`` (Liepmann).
-
-    Examples
-    --------
-    >>> from indicial.wind.buffeting import sears
-    >>> round(abs(complex(sears(0.5))), 4)
-    0.5265
-    """
-    from scipy.special import j0, j1
-
-    k = _checks.non_negative_array("k", k)
-    return (j0(k) - 1j * j1(k)) * theodorsen(k) + 1j * j1(k)
-
-
-def _admittance_kind(admittance):
-    if isinstance(admittance, IndicialFunction):
-        if not np.isclose(admittance.a0, 1.0):
-            raise ValueError(
-                f"admittance: an indicial admittance must tend to the quasi-steady force "
-                f"(a0 = 1), got a0 = {admittance.a0!r}")
-        return "indicial"
-    if isinstance(admittance, str):
-        return _checks.choice("admittance", admittance, ADMITTANCES)
-    raise ValueError(
-        f"admittance must be one of {', '.join(ADMITTANCES)} or an IndicialFunction (e.g. "
-        f"kuessner()), got {admittance!r}")
-
-
-# --------------------------------------------------------------------------- span
-
-
-def span_points(structure: ModalStructure, gauss: int, subdivide: int = 1):
-    """Integration points along the span: ``(x, weights, shapes (n, 3, N))``.
-
-    ``gauss = 0``: the structure's own nodes and weights (lumped); otherwise ``gauss``
-    Gauss-Legendre points in each of ``subdivide`` equal parts of every element, with
-    linearly interpolated shapes. The coherence has a kink at zero separation, so the
-    double integral converges with the part length (about second order), not with
-    ``gauss``: parts short against the coherence length ``V / (C f)`` are what matter.
-    """
-    st = structure
-    if gauss == 0 or st.n_nodes == 1:
-        return st.x.copy(), st.weights.copy(), st.shapes.copy()
-    g, gw = np.polynomial.legendre.leggauss(gauss)
-    x0, x1 = st.x[:-1], st.x[1:]
-    h = x1 - x0
-    t = ((np.arange(subdivide)[:, None] + 0.5 * (g[None, :] + 1.0)) / subdivide).ravel()
-    gw = np.tile(gw, subdivide) / subdivide
-    xs = (x0[:, None] + h[:, None] * t[None, :]).ravel()
-    ws = (0.5 * h[:, None] * gw[None, :]).ravel()
-    S0, S1 = st.shapes[:-1], st.shapes[1:]
-    shapes = (S0[:, None] * (1 - t)[None, :, None, None] + S1[:, None] * t[None, :, None, None])
-    return xs, ws, shapes.reshape(-1, 3, st.n_coordinates)
-
-
-def node_shapes(structure: ModalStructure, nodes):
-    """Shapes (3 x N per node) and labels of the response points.
-
-    A one-strip structure (a section) has one response point, labelled without ``@``;
-    a bridge takes positions along the span ``nodes`` [m] (numbers or strings, written
-    as given) and interpolates its shapes linearly; default midspan and quarter span.
-    """
-    st = structure
-    if st.n_nodes == 1:
-        if nodes is not None:
-            raise ValueError("nodes: a section has one strip; give nodes only for a bridge")
-        return [("", st.shapes[0])]
-    if nodes is None:
-        lo, hi = st.x[0], st.x[-1]
-        mid = 0.5 * (lo + hi)
-        nodes = [mid, 0.5 * (lo + mid)]
-    out = []
-    for item in nodes:
-        label = item if isinstance(item, str) else f"{float(item):g}"
-        try:
-            xv = _checks.finite("nodes", float(item))
-        except (TypeError, ValueError):
-            raise ValueError(f"nodes must be positions along the span [m], got {item!r}") from None
-        if not st.x[0] - 1e-9 <= xv <= st.x[-1] + 1e-9:
-            raise ValueError(
-                f"nodes: {item!r} is outside the deck, x in [{st.x[0]:g}, {st.x[-1]:g}] m")
-        shp = np.stack([[np.interp(xv, st.x, st.shapes[:, c, j]) for j in
-                         range(st.n_coordinates)] for c in range(3)])
-        out.append((f"@{label}", shp))
-    return out
 
 
 # --------------------------------------------------------------------------- results
@@ -657,30 +483,12 @@ class Buffeting:
         return out
 
     def _fit(self, comp, band_n, tol, max_order):
-        """Filter of the gust spectrum times ``|chi|^2`` in reduced frequency (cached
-        for the process); an indicial admittance is not in it (it is cascaded as lag
-        states)."""
+        """Filter of the gust spectrum times ``|chi|^2`` in reduced frequency
+        (:func:`~indicial.wind.admittance._gust_filter`, cached for the process)."""
         kind = self.admittance_kind
-        B, L = self.structure.B, self.turbulence.length(comp)
-        # the target depends on these only: models that share them share the fit
-        key = (comp, self.turbulence.kind, kind if kind != "indicial" else "none",
-               float(B / L), band_n, float(tol), int(max_order))
-        if key in _FITS:
-            return _FITS[key]
-
-        def target(n):
-            val = reduced_spectrum(n, comp, self.turbulence.kind)
-            if kind == "davenport":
-                val = val * davenport_admittance(n * B / L) ** 2
-            elif kind == "sears":
-                val = val * np.abs(sears(2 * np.pi * n * (B / 2) / L)) ** 2
-            return val
-
-        fit = fit_filter(target, band_n, tol=tol, max_order=max_order)
-        if len(_FITS) >= 64:
-            _FITS.pop(next(iter(_FITS)))
-        _FITS[key] = fit
-        return fit
+        return _gust_filter(comp, self.turbulence.kind, "none" if kind == "indicial" else kind,
+                            self.structure.B, self.turbulence.length(comp), band_n, tol,
+                            max_order)
 
     def _channels(self, U: float, band, tol: float, max_order: int, coherence_tol: float):
         """The covariance model's terms: ``(component, fit, n_j or None, K_j, model)``,
@@ -755,34 +563,9 @@ class Buffeting:
         t0 = time.perf_counter()
         channels = self._channels(U, band, tol, max_order, coherence_tol)
         t_fit = time.perf_counter() - t0
-        # The load spectrum is a sum of terms s_j(f) K_j, s_j the spectrum of a filter
-        # driven by white noise. The covariance is linear in the load spectrum: with
-        # y_j the filter output, E[x w^T] = int_0^inf e^(A t) G_j R_j(t) dt = Psi_j G_j,
-        # G_j = B K_j B^T, Psi_j = V diag(zeta_j) V^-1 and zeta_j(lam) = int R_j(t)
-        # e^(lam t) dt = -C (A_f + lam I)^-1 P_f C^T (P_f the filter's covariance). One
-        # Lyapunov equation A P + P A^T + sum_j (Psi_j G_j + G_j Psi_j^T) = 0 then
-        # gives the covariance of the whole system (structure, lag states, filters).
-        lam, Vs = np.linalg.eig(A_ae)
-        Vi = np.linalg.inv(Vs)
-        Q = np.zeros_like(A_ae)
-        n_filter = 0
-        for comp, fit, pole, K, _ in channels:
-            Af, Bf, Cf = self._filter(comp, fit, U, pole)
-            n_filter += Af.shape[0]
-            Pff = white_noise_covariance(Af, Bf, 1.0)
-            m = Af.shape[0]
-            Z = np.linalg.solve(Af[None] + lam[:, None, None] * np.eye(m)[None],
-                                np.broadcast_to((Pff @ Cf[0])[None, :, None], (lam.size, m, 1)))
-            zeta = -(Z[:, :, 0] @ Cf[0])
-            PG = ((Vs * zeta[None, :]) @ (Vi @ (asm.B @ K @ asm.B.T))).real
-            Q += PG + PG.T
-        # A P + P A^T + Q = 0: P = V Pt V^T with Pt_ij = -Qt_ij / (lam_i + lam_j)
-        Qt = Vi @ Q @ Vi.T
-        P = (Vs @ (-Qt / (lam[:, None] + lam[None, :])) @ Vs.T).real
-        if np.abs(A_ae @ P + P @ A_ae.T + Q).max() > 1e-8 * max(np.abs(Q).max(), 1e-300):
-            from scipy.linalg import solve_continuous_lyapunov
-
-            P = solve_continuous_lyapunov(A_ae, -Q)  # an ill-conditioned eigenbasis
+        terms = [(*self._filter(comp, fit, U, pole), K) for comp, fit, pole, K, _ in channels]
+        n_filter = sum(Af.shape[0] for Af, _, _, _ in terms)
+        P = _filtered_noise_covariance(A_ae, asm.B, terms)
         Pqq = 0.5 * (P[:N, :N] + P[:N, :N].T)
         rms = {name: float(math.sqrt(max(row @ Pqq @ row, 0.0)))
                for name, row in self._responses(nodes)}
@@ -918,345 +701,3 @@ class Buffeting:
         """One of :meth:`spectral`, :meth:`covariance`, :meth:`time` by name."""
         _checks.choice("method", method, METHODS)
         return getattr(self, method)(U, nodes, **kwargs)
-
-
-# --------------------------------------------------------------------------- coherence
-
-
-@dataclass(frozen=True, eq=False)
-class CoherenceModel:
-    """``K(n) ~ sum_j K_j / (1 + (n / n_j)^2) + K_inf`` (:meth:`Buffeting.coherence_model`).
-
-    Attributes
-    ----------
-    poles : ndarray
-        ``n_j`` (reduced frequencies ``f L / V``), ascending; empty for one strip.
-    matrices : ndarray
-        ``K_j`` then ``K_inf``, shape ``(poles.size + 1, N, N)``, symmetric.
-    error : float
-        Largest relative Frobenius error over the band (checked on a grid twice as fine
-        as the fit's).
-    ratio : float
-        ``n_{j+1} / n_j`` (0 for one strip).
-    """
-
-    poles: np.ndarray
-    matrices: np.ndarray
-    error: float
-    ratio: float
-
-    def __call__(self, n) -> np.ndarray:
-        """The model's ``K(n)``, shape ``(n.size, N, N)``."""
-        n = np.atleast_1d(np.asarray(n, dtype=float))
-        return np.einsum("fj,jab->fab", _lorentz(n, self.poles), self.matrices)
-
-
-def _lorentz(n, poles):
-    """Columns ``1 / (1 + (n / n_j)^2)`` and a last column of ones."""
-    return np.concatenate([1.0 / (1.0 + (n[:, None] / poles[None, :]) ** 2),
-                           np.ones((n.size, 1))], axis=1)
-
-
-def _fit_coherence(E, x, a, n_band, tol, ratios=(3.0, 2.0, 1.5, 1.25)) -> CoherenceModel:
-    """Fit :class:`CoherenceModel` to ``E R(n) E^T``, ``R = exp(-a n |dx|)`` (``a = C / L``)."""
-    n_lo, n_hi = n_band
-    fine = np.geomspace(n_lo, n_hi, 801)
-    K = coherent_products(E, x, a * fine)
-    size = np.linalg.norm(K, axis=(1, 2))
-    fit, check = slice(0, None, 2), slice(1, None, 2)
-    best = None
-    for ratio in ratios:
-        count = int(np.ceil(np.log(n_hi / n_lo) / np.log(ratio))) + 1
-        poles = n_lo * ratio ** np.arange(count)
-        D = _lorentz(fine, poles) / size[:, None]
-        Y = K.reshape(fine.size, -1) / size[:, None]
-        coef = np.linalg.lstsq(D[fit], Y[fit], rcond=None)[0]
-        err = float(np.max(np.linalg.norm(D[check] @ coef - Y[check], axis=1)))
-        mats = coef.reshape(-1, *K.shape[1:])
-        model = CoherenceModel(poles, 0.5 * (mats + mats.transpose(0, 2, 1)), err, ratio)
-        if best is None or err < best.error:
-            best = model
-        if err <= tol:
-            return model
-    raise ValueError(
-        f"coherence_tol = {tol!r}: the rational coherence model reaches a largest relative "
-        f"error of {best.error:.3g} (poles {best.ratio:g} apart) on n in "
-        f"[{n_lo:.3g}, {n_hi:.3g}]; loosen coherence_tol or narrow the band")
-
-
-def _cascade_indicial(Af, Bf, Cf, fn: IndicialFunction, U: float, b: float):
-    """Filter followed by the indicial admittance's lag states (one per group)."""
-    m, g = Af.shape[0], fn.n_groups
-    A = np.zeros((m + g, m + g))
-    A[:m, :m] = Af
-    B = np.zeros((m + g, 1))
-    B[:m] = Bf
-    for i, (a_i, b_i) in enumerate(fn.terms):
-        # dz/dt = (U/b)(gust/U - b_i z): the gust enters over U, the force is scaled
-        # back by U below, so z here carries the gust itself: dz/dt = (U/b)(g - b_i z)
-        A[m + i, :m] = (U / b) * Cf[0]
-        A[m + i, m + i] = -(U / b) * b_i
-    C = np.zeros((1, m + g))
-    C[0, :m] = fn.initial * Cf[0]
-    for i, (a_i, b_i) in enumerate(fn.terms):
-        C[0, m + i] = a_i * b_i
-    return A, B, C
-
-
-def white_noise_covariance(A: np.ndarray, B: np.ndarray, psd: float = 1.0) -> np.ndarray:
-    """Stationary covariance of ``x' = A x + B xi``, ``xi`` white of one-sided PSD ``psd``
-    per Hz (intensity ``psd / 2``): ``A P + P A^T + (psd / 2) B B^T = 0``
-    (``scipy.linalg.solve_continuous_lyapunov``).
-
-    Examples
-    --------
-    A first-order lag ``x' = -a x + xi``: ``var = psd / (4 a)``.
-
-    >>> import numpy as np
-    >>> from indicial.wind.buffeting import white_noise_covariance
-    >>> float(white_noise_covariance(np.array([[-2.0]]), np.array([[1.0]]), 1.0)[0, 0])
-    0.125
-    """
-    from scipy.linalg import solve_continuous_lyapunov
-
-    A = np.asarray(A, dtype=float)
-    Q = 0.5 * psd * (B @ B.T)
-    n = A.shape[0]
-
-    def residual(P):
-        return np.abs(A @ P + P @ A.T + Q).max() / max(np.abs(Q).max(), 1e-300)
-
-    P = None
-    lam, V = np.linalg.eig(A)
-    if np.linalg.cond(V) < 1e8:
-        # in the eigenbasis: Pt_ij = -Qt_ij / (lam_i + lam_j), exact for a stable A and
-        # free of scipy's relative test on lam_i + lam_j (lightly damped modes of a
-        # matrix with large entries trip it); kept only if its residual is small
-        Vi = np.linalg.inv(V)
-        P = (V @ (-(Vi @ Q @ Vi.T) / (lam[:, None] + lam[None, :])) @ V.T).real
-        if residual(P) > 1e-9:
-            P = None
-    if P is None and n <= 40:  # small (a filter with close poles): the Kronecker form
-        eye = np.eye(n)
-        try:
-            P = np.linalg.solve(np.kron(eye, A) + np.kron(A, eye),
-                                -Q.reshape(-1)).reshape(n, n)
-        except np.linalg.LinAlgError:
-            P = solve_continuous_lyapunov(A, -Q)
-    elif P is None:
-        P = solve_continuous_lyapunov(A, -Q)
-    return 0.5 * (P + P.T)
-
-
-def _frequency_response(A, asm, f):
-    N = asm.n_coordinates
-    f = np.asarray(f, dtype=float)
-    lam, V = np.linalg.eig(A)
-    if np.linalg.cond(V) < 1e10:
-        Vi_B = np.linalg.solve(V, asm.B)
-        s = 2j * np.pi * f
-        return np.einsum("ik,fk,kj->fij", V[:N], 1.0 / (s[:, None] - lam[None, :]), Vi_B)
-    eye = np.eye(A.shape[0])
-    return np.stack([np.linalg.solve(2j * np.pi * fk * eye - A, asm.B)[:N] for fk in f])
-
-
-def derivative_frequency_response(structure, derivatives, rho: float, f, U: float) -> np.ndarray:
-    """Frequency response from flutter derivatives, without a load model.
-
-    ``H(f) = [K - K_ae - w^2 M + i w (C - C_ae)]^-1 diag(force_signs)``, ``w = 2 pi f``,
-    with the aerodynamic stiffness and damping of the multimode p-k
-    (:func:`indicial.eigen_flutter`) from the 18 derivatives at ``U_red = U / (f B)``,
-    held constant outside their table; below the table's lowest frequency the
-    aerodynamic matrices keep their values at its end (the quasi-steady limit).
-    The inputs are those of :func:`frequency_response`; shape ``(n_f, N, N)``.
-    """
-    from ..analysis.flutter import _PK
-
-    st = as_structure(structure)
-    U = _checks.positive("U", U)
-    f = _checks.non_negative_array("f", f)
-    pk = _PK(st, derivatives, _checks.positive("rho", rho), extrapolate=True)
-    signs = np.diag(st.force_signs.astype(float))
-    # below the table's lowest frequency (U_red beyond its end) the aerodynamic stiffness
-    # and damping are held at their values there: the quasi-steady limit, exact where
-    # the derivatives grow as U_red^2 (stiffness) and U_red (damping)
-    hi = min(float(derivatives.U_red_range[1]), 1e9)
-    w_end = 2 * np.pi * U / (st.B * hi)
-    end = pk.aero(U, w_end)
-    out = np.empty((f.size, st.n_coordinates, st.n_coordinates), dtype=complex)
-    for k, fk in enumerate(f):
-        w = 2 * np.pi * fk
-        Kae, Cae, _ = end if w < w_end else pk.aero(U, w)
-        Z = st.stiffness - Kae - w * w * st.mass + 1j * w * (st.damping - Cae)
-        out[k] = np.linalg.solve(Z, signs)
-    return out
-
-
-def frequency_response(structure, model, U: float, rho: float, f) -> np.ndarray:
-    """Frequency response of the aeroelastic system from its inputs to ``q``.
-
-    ``H(f) = [I 0] (i 2 pi f I - A(U))^-1 B`` of :func:`indicial.state_space` (inputs:
-    external generalised forces times ``force_signs``; a section: lift up, moment
-    nose-up), shape ``(n_f, N, N)``.
-
-    Examples
-    --------
-    A single-DoF oscillator: ``H(0) = 1 / k``.
-
-    >>> import numpy as np
-    >>> from indicial.structure.modal import ModalStructure
-    >>> from indicial.wind.buffeting import frequency_response
-    >>> st = ModalStructure([[2.0]], [[0.4]], [[50.0]], np.ones((1, 3, 1)), [1.0], B=1.0)
-    >>> complex(frequency_response(st, None, 1.0, 1.2, [0.0])[0, 0, 0]).real
-    0.02
-    """
-    from ..aero.loads import LoadModel
-    from ..analysis.statespace import assemble
-
-    asm = assemble(structure, LoadModel() if model is None else model, rho)
-    U = _checks.positive("U", U)
-    return _frequency_response(asm.A(U), asm, _checks.non_negative_array("f", f))
-
-
-def white_noise_response(structure, model, U: float, rho: float, psd) -> np.ndarray:
-    """Covariance of ``q`` under white-noise inputs of one-sided PSD matrix ``psd`` per Hz.
-
-    The inputs are those of :func:`indicial.state_space`; ``psd`` (N x N, symmetric
-    positive semi-definite) [N^2/Hz]. The Lyapunov equation of the aeroelastic system.
-
-    Raises
-    ------
-    ValueError
-        If the system is unstable at ``U``, or ``psd`` has the wrong shape.
-    """
-    from ..aero.loads import LoadModel
-    from ..analysis.statespace import assemble
-
-    asm = assemble(structure, LoadModel() if model is None else model, rho)
-    U = _checks.positive("U", U)
-    N = asm.n_coordinates
-    G = np.atleast_2d(_checks.finite_array("psd", psd))
-    if G.shape != (N, N):
-        raise ValueError(f"psd must be {N} x {N}, got shape {G.shape}")
-    A = asm.A(U)
-    if np.max(np.linalg.eigvals(A).real) >= 0:
-        raise ValueError(f"U = {U!r} m/s: the aeroelastic system is unstable")
-    lam, vec = np.linalg.eigh(0.5 * (G + G.T))
-    if lam.min() < -1e-12 * max(abs(lam).max(), 1e-300):
-        raise ValueError("psd must be positive semi-definite")
-    root = vec * np.sqrt(np.clip(lam, 0.0, None))
-    P = white_noise_covariance(A, asm.B @ root, 1.0)
-    return P[:N, :N]
-
-
-# --------------------------------------------------------------------------- cases
-
-#: The flat plate's static slopes (section-models.json, step 1.1a).
-_FLAT_PLATE_STATIC = dict(Cd=0.0, dCd=0.0, Cl=0.0, dCl=2 * np.pi, Cm=0.0, dCm=np.pi / 2)
-
-
-@dataclass(frozen=True, eq=False)
-class BuffetingCase:
-    """A :class:`Buffeting` model read from a bridge case, with what was decided.
-
-    Attributes
-    ----------
-    name : str
-    buffeting : Buffeting
-    notes : tuple of str
-        Each convention decision, one sentence.
-    """
-
-    name: str
-    buffeting: Buffeting
-    notes: tuple[str, ...]
-
-
-def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | None = None,
-                        gauss: int = 2, subdivide: int = 4) -> BuffetingCase:
-    """A buffeting model from a bridge case (:func:`indicial.cases.bridges.read_bridge_case`).
-
-    Static coefficients: the case's ``[bridge.aerodynamics] static`` table (and ``D``),
-    the flat plate's ``dCl = 2 pi``, ``dCm = pi / 2`` for a flat-plate case. Their moment
-    is taken in the sense of the case's torsion: where the mode shapes are read with
-    ``alpha = +rx`` (the IABSE 2a benchmark's recipe), ``Cm`` and ``dCm`` change sign,
-    which is the benchmark's "flip, then use Cm and dCm as given" (the full-bridge page
-    of the docs); on the section cases (``theta`` nose-down in the source) the
-    benchmark's load matrix with its moment negated is the library's nose-up one.
-    Turbulence: the file's ``[bridge.wind]`` table (keys of :class:`Turbulence`; the
-    IABSE cases carry the benchmark's), ``turbulence`` overrides keys.
-    Admittance: ``[bridge.wind] admittance``, else Davenport's (the benchmark's).
-    Default response positions along a bridge: ``[bridge.wind] nodes`` [m], else
-    midspan and quarter of the deck (:func:`node_shapes`).
-    Self-excited forces: the case's load model, else a rational (Roger) fit with two
-    lags of its flutter derivatives on their measured range
-    (:func:`indicial.identify.rational.fit_rational`, as ``indicial flutter`` fits them).
-
-    Raises
-    ------
-    ValueError
-        If the case has no turbulence and none is given, or no static coefficients.
-    """
-    from ..cases.bridges import read_bridge_case
-
-    case = read_bridge_case(name_or_path)
-    notes = []
-    table = {}
-    if case.path is not None:
-        try:
-            import tomllib
-        except ModuleNotFoundError:  # Python < 3.11
-            import tomli as tomllib
-        with open(case.path, "rb") as fh:
-            table = tomllib.load(fh).get("bridge", {})
-    aero = table.get("aerodynamics", {})
-    static = aero.get("static")
-    if static is None and aero.get("kind") == "flat-plate":
-        static = dict(_FLAT_PLATE_STATIC)
-        notes.append("Static coefficients of the flat plate: dCl = 2 pi, dCm = pi/2 (nose-up), "
-                     "no drag (IABSE section-models.json, step 1.1a).")
-    if static is None:
-        raise ValueError(
-            f"coefficients: the case {case.name!r} has no static coefficients "
-            f"([bridge.aerodynamics] static), which buffeting forces need")
-    static = dict(static)
-    if "D" in aero and "D" not in static:
-        static["D"] = aero["D"]
-    convention = table.get("modes", {}).get("convention", "")
-    if "rx-nose-up" in convention:
-        static["Cm"], static["dCm"] = -static["Cm"], -static["dCm"]
-        notes.append("Torsion alpha = +rx (the benchmark's recipe): its Cm and dCm enter with "
-                     "reversed sign, i.e. the benchmark's flip with Cm, dCm as given.")
-    coefficients = StaticCoefficients.from_mapping(static)
-    wind = dict(table.get("wind", {}))  # its keys are checked by read_bridge_case
-    adm = wind.pop("admittance", None)
-    nodes = wind.pop("nodes", None)
-    base = wind
-    if base:
-        notes.append(f"Turbulence from the case file's [bridge.wind] table: {base}.")
-    elif not turbulence:
-        raise ValueError(
-            f"turbulence: the case {case.name!r} has no [bridge.wind] table; give "
-            f"Iu, Iw, Lu, Lw")
-    base.update(turbulence or {})
-    turb = Turbulence(**base)
-    if admittance is None:
-        admittance = adm or "davenport"
-    model = case.load_model
-    if model is None:
-        from ..identify.rational import fit_rational
-
-        # over the measured range only, as `indicial flutter` does: a table padded far
-        # beyond its measurements (IABSE: U_red 0.05-500) lets the padding dominate the
-        # least squares, and on 2a the heave damping H1* at the modes came out 20-30 %
-        # short, the vertical RMS up to 20 % high (tests/test_iabse_buffeting.py)
-        span = case.measured_range
-        fit = fit_rational(case.aerodynamics, n_lags=2, U_red_range=span)
-        model = fit.model
-        where = "all of them" if span is None else f"U_red {span[0]:g}-{span[1]:g}, measured"
-        notes.append(f"Self-excited forces: Roger rational fit with two lags of the case's "
-                     f"flutter derivatives ({where}; {fit!r}).")
-    buf = Buffeting(case.structure, model, case.rho, coefficients, turb, admittance=admittance,
-                    gauss=gauss, subdivide=subdivide, nodes=nodes,
-                    derivatives=case.aerodynamics)
-    return BuffetingCase(case.name, buf, tuple(notes))

@@ -1,0 +1,147 @@
+"""Buffeting cases: a :class:`~indicial.wind.buffeting.Buffeting` model read from a bridge case.
+
+The bridge case file (:func:`indicial.cases.bridges.read_bridge_case`) gives the structure,
+the flutter derivatives and the air; its ``[bridge.aerodynamics] static`` table the static
+coefficients and its ``[bridge.wind]`` table the turbulence, the admittance and the default
+response positions. :func:`read_buffeting_case` states every convention decision it takes
+in :attr:`BuffetingCase.notes`.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..aero.static import StaticCoefficients
+from ..wind.buffeting import Buffeting
+from ..wind.turbulence import Turbulence
+from .bridges import read_bridge_case
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+#: The flat plate's static slopes (section-models.json, step 1.1a).
+_FLAT_PLATE_STATIC = dict(Cd=0.0, dCd=0.0, Cl=0.0, dCl=2 * np.pi, Cm=0.0, dCm=np.pi / 2)
+
+
+@dataclass(frozen=True, eq=False)
+class BuffetingCase:
+    """A :class:`~indicial.wind.buffeting.Buffeting` model read from a bridge case, and what
+    was decided.
+
+    Attributes
+    ----------
+    name : str
+    buffeting : Buffeting
+    notes : tuple of str
+        Each convention decision, one sentence.
+    """
+
+    name: str
+    buffeting: Buffeting
+    notes: tuple[str, ...]
+
+
+def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | None = None,
+                        gauss: int = 2, subdivide: int = 4) -> BuffetingCase:
+    """A buffeting model from a bridge case (:func:`indicial.cases.bridges.read_bridge_case`).
+
+    Static coefficients: the case's ``[bridge.aerodynamics] static`` table (and ``D``),
+    the flat plate's ``dCl = 2 pi``, ``dCm = pi / 2`` for a flat-plate case. Their moment
+    is taken in the sense of the case's torsion: where the mode shapes are read with
+    ``alpha = +rx`` (the IABSE 2a benchmark's recipe), ``Cm`` and ``dCm`` change sign,
+    which is the benchmark's "flip, then use Cm and dCm as given" (the full-bridge page
+    of the docs); on the section cases (``theta`` nose-down in the source) the
+    benchmark's load matrix with its moment negated is the library's nose-up one.
+    Turbulence: the file's ``[bridge.wind]`` table (keys of
+    :class:`~indicial.wind.turbulence.Turbulence`; the IABSE cases carry the benchmark's),
+    ``turbulence`` overrides keys.
+    Admittance: ``[bridge.wind] admittance``, else Davenport's (the benchmark's).
+    Default response positions along a bridge: ``[bridge.wind] nodes`` [m], else
+    midspan and quarter of the deck (:func:`~indicial.wind.buffeting.node_shapes`).
+    Self-excited forces: the case's load model, else a rational (Roger) fit with two
+    lags of its flutter derivatives on their measured range
+    (:func:`indicial.identify.rational.fit_rational`, as ``indicial flutter`` fits them).
+
+    Raises
+    ------
+    ValueError
+        If the case has no turbulence and none is given, or no static coefficients.
+    """
+    case = read_bridge_case(name_or_path)
+    notes: list[str] = []
+    table = _bridge_table(case)
+    coefficients = _static_coefficients(case, table, notes)
+    wind = dict(table.get("wind", {}))  # its keys are checked by read_bridge_case
+    adm = wind.pop("admittance", None)
+    nodes = wind.pop("nodes", None)
+    turb = _turbulence(case, wind, turbulence, notes)
+    if admittance is None:
+        admittance = adm or "davenport"
+    model = case.load_model if case.load_model is not None else _self_excited(case, notes)
+    buf = Buffeting(case.structure, model, case.rho, coefficients, turb, admittance=admittance,
+                    gauss=gauss, subdivide=subdivide, nodes=nodes,
+                    derivatives=case.aerodynamics)
+    return BuffetingCase(case.name, buf, tuple(notes))
+
+
+def _bridge_table(case) -> dict:
+    """The case file's ``[bridge]`` table (empty for a case without a file)."""
+    if case.path is None:
+        return {}
+    with open(case.path, "rb") as fh:
+        return tomllib.load(fh).get("bridge", {})
+
+
+def _static_coefficients(case, table: dict, notes: list) -> StaticCoefficients:
+    """The static coefficients of the ``[bridge]`` table, their moment in the case's torsion."""
+    aero = table.get("aerodynamics", {})
+    static = aero.get("static")
+    if static is None and aero.get("kind") == "flat-plate":
+        static = dict(_FLAT_PLATE_STATIC)
+        notes.append("Static coefficients of the flat plate: dCl = 2 pi, dCm = pi/2 (nose-up), "
+                     "no drag (IABSE section-models.json, step 1.1a).")
+    if static is None:
+        raise ValueError(
+            f"coefficients: the case {case.name!r} has no static coefficients "
+            f"([bridge.aerodynamics] static), which buffeting forces need")
+    static = dict(static)
+    if "D" in aero and "D" not in static:
+        static["D"] = aero["D"]
+    convention = table.get("modes", {}).get("convention", "")
+    if "rx-nose-up" in convention:
+        static["Cm"], static["dCm"] = -static["Cm"], -static["dCm"]
+        notes.append("Torsion alpha = +rx (the benchmark's recipe): its Cm and dCm enter with "
+                     "reversed sign, i.e. the benchmark's flip with Cm, dCm as given.")
+    return StaticCoefficients.from_mapping(static)
+
+
+def _turbulence(case, wind: dict, overrides: dict | None, notes: list) -> Turbulence:
+    """The ``[bridge.wind]`` turbulence keys ``wind``, updated by ``overrides``."""
+    if wind:
+        notes.append(f"Turbulence from the case file's [bridge.wind] table: {wind}.")
+    elif not overrides:
+        raise ValueError(
+            f"turbulence: the case {case.name!r} has no [bridge.wind] table; give "
+            f"Iu, Iw, Lu, Lw")
+    return Turbulence(**{**wind, **(overrides or {})})
+
+
+def _self_excited(case, notes: list):
+    """A two-lag rational (Roger) fit of the case's flutter derivatives on their measured range."""
+    from ..identify.rational import fit_rational
+
+    # over the measured range only, as `indicial flutter` does: a table padded far
+    # beyond its measurements (IABSE: U_red 0.05-500) lets the padding dominate the
+    # least squares, and on 2a the heave damping H1* at the modes came out 20-30 %
+    # short, the vertical RMS up to 20 % high (tests/test_iabse_buffeting.py)
+    span = case.measured_range
+    fit = fit_rational(case.aerodynamics, n_lags=2, U_red_range=span)
+    where = "all of them" if span is None else f"U_red {span[0]:g}-{span[1]:g}, measured"
+    notes.append(f"Self-excited forces: Roger rational fit with two lags of the case's "
+                 f"flutter derivatives ({where}; {fit!r}).")
+    return fit.model
