@@ -36,7 +36,7 @@ _EXPORTS = {
     "kuessner": "aero",
     "FlutterDerivatives": "aero",
     "flat_plate_derivatives": "aero",
-    "quasi_steady_derivatives": "cases.bridges",
+    "quasi_steady_derivatives": "aero",
     "read_bridge_case": "cases",
     "theodorsen_derivatives": "aero",
     "ExactDerivatives": "aero",

@@ -17,19 +17,19 @@ import numpy as np
 import pytest
 
 from indicial import theodorsen_derivatives
-from indicial.cases.bridges import (
-    MODE_CONVENTIONS,
-    BridgeCase,
-    BridgeCaseError,
+from indicial.aero.quasi_steady import (
     flat_plate_benchmark,
     flutterbridge_derivatives,
     flutterbridge_load_model,
-    polimi_to_library,
+)
+from indicial.cases.bridges import (
+    BridgeCase,
+    BridgeCaseError,
     read_bridge_case,
-    read_mode_shapes,
-    read_polimi_derivatives,
     shipped_bridge_cases,
 )
+from indicial.cases.mode_shapes import MODE_CONVENTIONS, read_mode_shapes
+from indicial.cases.polimi import polimi_to_library, read_polimi_derivatives
 from indicial.aero.derivatives import ALL_NAMES
 from indicial.structure.section import Section
 from indicial.structure.modal import ModalStructure, Section3

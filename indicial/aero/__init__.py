@@ -6,6 +6,7 @@
 * :mod:`~indicial.aero.conventions`: Scanlan's and the library's conventions, quasi-steady slopes;
 * :mod:`~indicial.aero.loads`: time-domain load models (indicial and general);
 * :mod:`~indicial.aero.thin_airfoil`: the thin-airfoil and Lin formulations;
+* :mod:`~indicial.aero.quasi_steady`: the benchmark's flat plate and quasi-steady derivative models;
 * :mod:`~indicial.aero.static`: static force coefficients and the gusts' load matrix.
 """
 
@@ -33,6 +34,10 @@ _NAMES = {
     "thin_airfoil": "thin_airfoil",
     "lin_model": "thin_airfoil",
     "StaticCoefficients": "static",
+    "quasi_steady_derivatives": "quasi_steady",
+    "flutterbridge_derivatives": "quasi_steady",
+    "flutterbridge_load_model": "quasi_steady",
+    "flat_plate_benchmark": "quasi_steady",
 }
 
 __all__ = sorted(_NAMES)

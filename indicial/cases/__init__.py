@@ -1,7 +1,9 @@
 """Input and output: case files, derivative tables, mode shapes and the shipped cases.
 
 * :mod:`~indicial.cases.sections`: section case files (TOML) and the shipped cases;
-* :mod:`~indicial.cases.bridges`: bridge case files, Polimi derivative tables and mode shapes;
+* :mod:`~indicial.cases.bridges`: bridge case files (structure, derivatives, air, provenance);
+* :mod:`~indicial.cases.polimi`: measured derivatives in the Politecnico di Milano notation;
+* :mod:`~indicial.cases.mode_shapes`: FE mode shapes under a named axis convention;
 * :mod:`~indicial.cases.buffeting`: a buffeting model from a bridge case;
 * :mod:`~indicial.cases.derivative_csv`: the flutter-derivative CSV format;
 * :mod:`~indicial.cases.presets`: the paper's sections and models (Tables 1-9);
@@ -20,17 +22,17 @@ _NAMES = {
     "case_toml": "sections",
     "write_case": "sections",
     "BridgeCase": "bridges",
-    "BridgeCaseError": "bridges",
-    "MODE_CONVENTIONS": "bridges",
-    "THETA_CONVENTIONS": "bridges",
-    "flutterbridge_derivatives": "bridges",
-    "flutterbridge_load_model": "bridges",
-    "flat_plate_benchmark": "bridges",
-    "polimi_to_library": "bridges",
+    "BridgeCaseError": "errors",
+    "MODE_CONVENTIONS": "mode_shapes",
+    "THETA_CONVENTIONS": "polimi",
+    "flutterbridge_derivatives": "..aero.quasi_steady",
+    "flutterbridge_load_model": "..aero.quasi_steady",
+    "flat_plate_benchmark": "..aero.quasi_steady",
+    "polimi_to_library": "polimi",
     "parse_bridge_case": "bridges",
     "read_bridge_case": "bridges",
-    "read_mode_shapes": "bridges",
-    "read_polimi_derivatives": "bridges",
+    "read_mode_shapes": "mode_shapes",
+    "read_polimi_derivatives": "polimi",
     "shipped_bridge_cases": "bridges",
     "BuffetingCase": "buffeting",
     "read_buffeting_case": "buffeting",
