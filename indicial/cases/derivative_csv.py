@@ -95,14 +95,30 @@ def read_flutter_derivatives(path, *, interpolation: str = "pchip") -> FlutterDe
         text = path.read_text(encoding="utf-8-sig")
     except OSError as err:
         raise ValueError(f"cannot read flutter derivatives from {str(path)!r}: {err}") from None
+    header, U_red, values = _parse(path, text)
+    convention = header["convention"]
+    source = header["source"]
+    if convention != "scanlan" or header["reduced_velocity"] != "U/(fB)":
+        source += (
+            f" (converted from the {convention} convention, "
+            f"U_red = {header['reduced_velocity']})"
+        )
+    return to_scanlan(
+        U_red, values, convention, header["reduced_velocity"],
+        interpolation=interpolation, source=source,
+    )
+
+
+def _parse(path, text: str):
+    """``(header, U_red, values)`` of the file's text: the ``# key: value`` header (its
+    required keys checked), the ``U_red`` column and the derivative columns by name."""
     header: dict[str, str] = {}
     header_line: dict[str, int] = {}  # where each key was given, for error messages
     columns = None
     U_red: list[float] = []
     values = {k: [] for k in NAMES}
-    lines = text.splitlines()
     n_line = 0
-    for n_line, line in enumerate(lines, start=1):
+    for n_line, line in enumerate(text.splitlines(), start=1):
         stripped = line.strip()
         if not stripped:
             continue
@@ -118,8 +134,7 @@ def read_flutter_derivatives(path, *, interpolation: str = "pchip") -> FlutterDe
                 header[key] = value.strip()
                 header_line[key] = n_line
             continue
-        row = next(csv.reader([line]))
-        row = [cell.strip() for cell in row]
+        row = [cell.strip() for cell in next(csv.reader([line]))]
         if columns is None:
             _check_header(path, n_line, header, header_line)
             if sorted(row) != sorted(COLUMNS) or len(row) != len(COLUMNS):
@@ -132,42 +147,37 @@ def read_flutter_derivatives(path, *, interpolation: str = "pchip") -> FlutterDe
             continue
         if len(row) != len(columns):
             _fail(path, n_line, f"expected {len(columns)} values, got {len(row)}")
-        for j, (name, cell) in enumerate(zip(columns, row), start=1):
-            try:
-                x = float(cell)
-            except ValueError:
-                _fail(path, n_line, f"{name} = {cell!r} is not a number", column=j)
-            if not math.isfinite(x):
-                _fail(path, n_line, f"{name} = {cell!r} is not finite", column=j)
-            if name == "U_red":
-                if x <= 0:
-                    _fail(path, n_line, f"U_red = {cell!r} must be > 0", column=j)
-                if U_red and x <= U_red[-1]:
-                    _fail(
-                        path, n_line,
-                        f"U_red = {cell!r} must be larger than the previous row's "
-                        f"{U_red[-1]!r} (rows in increasing U_red)",
-                        column=j,
-                    )
-                U_red.append(x)
-            else:
-                values[name].append(x)
+        _data_row(path, n_line, columns, row, U_red, values)
     if columns is None:
         _check_header(path, max(n_line, 1), header, header_line)
         _fail(path, max(n_line, 1), "no column line (U_red,H1,...,A4) found")
     if len(U_red) < 2:
         _fail(path, n_line, f"need at least 2 data rows, got {len(U_red)}")
-    convention = header["convention"]
-    source = header["source"]
-    if convention != "scanlan" or header["reduced_velocity"] != "U/(fB)":
-        source += (
-            f" (converted from the {convention} convention, "
-            f"U_red = {header['reduced_velocity']})"
-        )
-    return to_scanlan(
-        U_red, values, convention, header["reduced_velocity"],
-        interpolation=interpolation, source=source,
-    )
+    return header, U_red, values
+
+
+def _data_row(path, n_line: int, columns, row, U_red: list, values: dict) -> None:
+    """Append one data row's numbers to ``U_red`` and ``values``, each checked."""
+    for j, (name, cell) in enumerate(zip(columns, row), start=1):
+        try:
+            x = float(cell)
+        except ValueError:
+            _fail(path, n_line, f"{name} = {cell!r} is not a number", column=j)
+        if not math.isfinite(x):
+            _fail(path, n_line, f"{name} = {cell!r} is not finite", column=j)
+        if name == "U_red":
+            if x <= 0:
+                _fail(path, n_line, f"U_red = {cell!r} must be > 0", column=j)
+            if U_red and x <= U_red[-1]:
+                _fail(
+                    path, n_line,
+                    f"U_red = {cell!r} must be larger than the previous row's "
+                    f"{U_red[-1]!r} (rows in increasing U_red)",
+                    column=j,
+                )
+            U_red.append(x)
+        else:
+            values[name].append(x)
 
 
 def _check_header(path, n_line: int, header: dict, header_line: dict) -> None:
