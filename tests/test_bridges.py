@@ -627,3 +627,23 @@ def test_2a_flutter_speed_and_mode_9_with_the_benchmarks_recipe():
     phys = read_bridge_case("iabse-2a", mode_convention="z-up/wind+y/rx-right-hand")
     r_p = eigen_flutter(phys.structure, phys.aerodynamics, phys.rho, U_min=1.0, U_max=100)
     assert r_p.U < 0.98 * r.U                                  # the flip matters on 2a
+
+
+def test_the_moved_names_are_still_reachable_where_they_were():
+    # indicial.cases.bridges (and the deprecated indicial.bridges) kept every public name
+    # when the readers and the formula models moved to their own modules
+    import indicial
+    import indicial.aero.quasi_steady as qs
+    import indicial.cases as cases
+    import indicial.cases.bridges as bridges
+
+    old = ("BridgeCase", "BridgeCaseError", "MODE_CONVENTIONS", "THETA_CONVENTIONS",
+           "flutterbridge_derivatives", "flutterbridge_load_model", "flat_plate_benchmark",
+           "polimi_to_library", "parse_bridge_case", "quasi_steady_derivatives",
+           "read_bridge_case", "read_mode_shapes", "read_polimi_derivatives",
+           "shipped_bridge_cases")
+    assert all(hasattr(bridges, n) for n in old)
+    for n in set(old) & set(cases._NAMES):
+        assert getattr(cases, n) is getattr(bridges, n)
+    assert indicial.quasi_steady_derivatives is qs.quasi_steady_derivatives
+    assert cases.flat_plate_benchmark is qs.flat_plate_benchmark

@@ -450,3 +450,23 @@ def test_time_domain_refuses_a_wind_field_too_large_for_memory():
                     gauss=4, subdivide=16)
     with pytest.raises(ValueError, match="duration.*GiB.*fewer points"):
         buf.time(20.0, duration=36000.0, dt=0.05)
+
+
+def test_the_moved_names_are_still_reachable_where_they_were():
+    # indicial.wind serves what it served (StaticCoefficients from aero, a lower layer);
+    # indicial.wind.buffeting keeps the names it held; the case reader is in cases
+    import indicial
+    import indicial.wind as wind
+    import indicial.wind.buffeting as buffeting
+    from indicial.aero.static import StaticCoefficients as Static
+    from indicial.cases import read_buffeting_case
+
+    assert wind.StaticCoefficients is Static is indicial.StaticCoefficients
+    assert indicial.read_buffeting_case is read_buffeting_case
+    for n in wind._NAMES:
+        assert getattr(wind, n) is not None
+    for n in ("StaticCoefficients", "davenport_admittance", "sears", "span_points",
+              "node_shapes", "CoherenceModel", "white_noise_covariance", "frequency_response",
+              "derivative_frequency_response", "white_noise_response"):
+        assert getattr(buffeting, n) is getattr(wind, n)
+    assert callable(wind.coherence) and callable(wind.frequency_response)  # not modules
