@@ -62,7 +62,7 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
     ``turbulence`` overrides keys.
     Admittance: ``[bridge.wind] admittance``, else Davenport's (the benchmark's).
     Default response positions along a bridge: ``[bridge.wind] nodes`` [m], else
-    midspan and quarter of the deck (:func:`~indicial.wind.buffeting.node_shapes`).
+    midspan and quarter of the deck (:func:`~indicial.wind.span.node_shapes`).
     Self-excited forces: the case's load model, else a rational (Roger) fit with two
     lags of its flutter derivatives on their measured range
     (:func:`indicial.identify.rational.fit_rational`, as ``indicial flutter`` fits them).

@@ -1,8 +1,9 @@
 """FE mode shapes at the deck nodes, read in the library's convention.
 
-:func:`read_mode_shapes` reads a CSV (``node,x,y,z,mode,f_Hz,ux,uy,uz,rx,ry,rz``) under a
-named axis convention (:data:`MODE_CONVENTIONS`) and returns the shapes as lateral ``p``
-downwind, heave ``y`` downwards and torsion ``alpha`` nose-up (:mod:`indicial.cases.bridges`).
+:func:`read_mode_shapes` reads a CSV (``node,x,y,z,mode,f_Hz,ux,uy,uz,rx,ry,rz``) under
+a named axis convention (:data:`MODE_CONVENTIONS`) and returns the shapes as lateral
+``p`` downwind, heave ``y`` downwards and torsion ``alpha`` nose-up (the convention of
+:mod:`indicial.cases.bridges`).
 """
 
 from __future__ import annotations

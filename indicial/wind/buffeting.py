@@ -170,15 +170,17 @@ class Buffeting:
         Static coefficients and slopes (all six are needed).
     turbulence : Turbulence
     admittance : {"none", "davenport", "sears"} or IndicialFunction
-        Aerodynamic admittance (module docstring), the same for every entry.
+        Aerodynamic admittance (:mod:`indicial.wind.admittance`), the same for every entry.
     gauss : int
         Gauss points per element (or part of one) of the span integral (0: lumped at
         the nodes).
     subdivide : int
-        Equal parts of each element, each with ``gauss`` points (:func:`span_points`).
+        Equal parts of each element, each with ``gauss`` points
+        (:func:`~indicial.wind.span.span_points`).
     nodes : sequence of float, optional
-        Default response positions along a bridge [m] (:func:`node_shapes`); without
-        them, midspan and quarter of the deck.
+        Default response positions along a bridge [m]
+        (:func:`~indicial.wind.span.node_shapes`); without them, midspan and quarter of
+        the deck.
     derivatives : FlutterDerivatives or ExactDerivatives, optional
         The flutter derivatives behind the load model, for
         ``spectral(..., aerodynamics="derivatives")``.
@@ -340,7 +342,8 @@ class Buffeting:
 
         ``aerodynamics="model"``: of the state-space model (the self-excited load
         model's lag states); ``"derivatives"``: from the flutter derivatives
-        themselves at each frequency (:func:`derivative_frequency_response`).
+        themselves at each frequency
+        (:func:`~indicial.wind.random_response.derivative_frequency_response`).
         """
         _checks.choice("aerodynamics", aerodynamics, AERODYNAMICS)
         if aerodynamics == "derivatives":

@@ -24,7 +24,9 @@ from .turbulence import coherent_products
 
 @dataclass(frozen=True, eq=False)
 class CoherenceModel:
-    """``K(n) ~ sum_j K_j / (1 + (n / n_j)^2) + K_inf`` (:meth:`Buffeting.coherence_model`).
+    """``K(n) ~ sum_j K_j / (1 + (n / n_j)^2) + K_inf``, the rational coherence model.
+
+    Fitted by :meth:`~indicial.wind.buffeting.Buffeting.coherence_model`.
 
     Attributes
     ----------
