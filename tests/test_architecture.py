@@ -29,11 +29,8 @@ import indicial
 #: imported)``, ``("cycle", *modules)`` (sorted) or ``("size", module)``. An entry that
 #: no longer occurs fails too, so that the list only shrinks.
 KNOWN_VIOLATIONS = frozenset({
-    ("layer", "indicial.wind.buffeting", "indicial.cases.bridges"),
-    ("layer", "indicial.wind.buffeting", "indicial.identify.rational"),
     ("layer", "indicial.workflows.studies", "indicial.cli.commands"),
     ("layer", "indicial.workflows.studies", "indicial.cli.entry"),
-    ("size", "indicial.wind.buffeting"),
 })
 
 PACKAGE = Path(indicial.__file__).resolve().parent
@@ -365,7 +362,7 @@ def test_self_test_the_size_check(tmp_path):
 def test_no_public_name_is_also_a_module_of_its_package():
     """A name a package's table serves may not be the name of one of its modules:
     importing the module sets the package's attribute to it, and from then on the name
-    is the module (``indicial.aero.thin_airfoil`` once hid the function ``thin_airfoil``)."""
+    is the module (``indicial.aero.formulations`` once hid the function ``thin_airfoil``)."""
     import importlib
 
     files = modules()

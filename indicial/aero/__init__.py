@@ -5,7 +5,9 @@
 * :mod:`~indicial.aero.derivatives`: flutter derivatives, tabulated or exact;
 * :mod:`~indicial.aero.conventions`: Scanlan's and the library's conventions, quasi-steady slopes;
 * :mod:`~indicial.aero.loads`: time-domain load models (indicial and general);
-* :mod:`~indicial.aero.formulations`: the thin-airfoil and Lin formulations.
+* :mod:`~indicial.aero.formulations`: the thin-airfoil and Lin formulations;
+* :mod:`~indicial.aero.quasi_steady`: the benchmark's flat plate and quasi-steady derivative models;
+* :mod:`~indicial.aero.static`: static force coefficients and the gusts' load matrix.
 """
 
 from .._support.lazy import exports
@@ -31,6 +33,11 @@ _NAMES = {
     "as_load_model": "loads",
     "thin_airfoil": "formulations",
     "lin_model": "formulations",
+    "StaticCoefficients": "static",
+    "quasi_steady_derivatives": "quasi_steady",
+    "flutterbridge_derivatives": "quasi_steady",
+    "flutterbridge_load_model": "quasi_steady",
+    "flat_plate_benchmark": "quasi_steady",
 }
 
 __all__ = sorted(_NAMES)
