@@ -10,7 +10,9 @@ The package's layers, from the bottom (see ``docs/architecture.rst``):
 * :mod:`indicial.wind` (turbulence, buffeting) and :mod:`indicial.identify` (fits to
   measured flutter derivatives);
 * :mod:`indicial.cases` (case files, derivative tables, the shipped cases);
-* :mod:`indicial.workflows` (studies) and :mod:`indicial.cli` (the ``indicial`` command).
+* :mod:`indicial.workflows` (what a command computes for a case: flutter, simulate,
+  reproduce, figures, benchmark, studies) and :mod:`indicial.cli` (the ``indicial``
+  command, one module per subcommand).
 
 A layer imports only those below it. The public names are loaded lazily so that
 ``import indicial`` (and the command line's ``--help``) stays fast: python-control and
@@ -127,10 +129,10 @@ _MOVED = {
     "indicial.io": "indicial.cases.derivative_csv",
     "indicial.presets": "indicial.cases.presets",
     "indicial.studies": "indicial.workflows.studies",
-    "indicial.reproduce": "indicial.cli.reproduce",
-    "indicial.figures": "indicial.cli.figures",
-    "indicial.bench": "indicial.cli.bench",
-    "indicial.commands": "indicial.cli.commands",
+    "indicial.reproduce": "indicial.workflows.reproduce",
+    "indicial.figures": "indicial.workflows.figures",
+    "indicial.bench": "indicial.workflows.benchmark",
+    "indicial.commands": "indicial.workflows",
     "indicial.buffeting_cli": "indicial.cli.buffeting",
 }
 _aliases.install(_MOVED)

@@ -452,7 +452,7 @@ def plot_benchmark(result, axes=None):
     Parameters
     ----------
     result : dict
-        From :func:`indicial.cli.bench.benchmark` (or the JSON file ``indicial bench``
+        From :func:`indicial.workflows.benchmark.benchmark` (or the JSON file ``indicial bench``
         writes): ``lengths`` rows with ``steps``, ``recursive_time``, ``history_time``,
         and ``convergence`` rows with ``integrator``, ``beta``, ``dt``,
         ``max_difference``.

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from indicial import cli
-from indicial.cli.bench import Progress, benchmark, fit_exponent
+from indicial.workflows.benchmark import Progress, benchmark, fit_exponent
 
 TINY = dict(lengths=(200, 400, 800), budget=30.0, repeat=2, peer_steps=3000,
             stream_steps=20000, convergence_t_end=0.05, blas_repeat=1)

@@ -211,7 +211,7 @@ def test_overdamped_poles_are_not_listed_as_modes():
     """Two-group bluff model (Tables 8-9) at U = 7.2 m/s: A(U) has a complex pair at
     0.120 Hz with damping ratio 0.9998 (an aerodynamic lag, not a vibration); simulate
     lists (and marks on its PSD) only the heave and torsion modes near 3.96 and 7.37 Hz."""
-    from indicial.cli.commands import eigen_frequencies, eigen_modes
+    from indicial.workflows.simulate import eigen_frequencies, eigen_modes
     from indicial.analysis.statespace import assemble
 
     s, m = presets.BLUFF_SECTION, presets.BLUFF_MODEL_2
@@ -230,7 +230,7 @@ def test_simulate_psd_peaks_state_their_resolution(tmp_path, capsys):
     4 s at 1 ms: Welch segments of 1024 samples, resolution 1/1.024 s = 0.977 Hz, and
     the peaks are printed to 0.1 Hz. 7 ms cannot resolve a 6 Hz mode: no peak is claimed."""
     from indicial.cli.entry import main
-    from indicial.cli.commands import _rounded
+    from indicial.cli.simulate import _rounded
 
     assert main(["simulate", "streamlined", "--json", "--out", str(tmp_path / "a")]) == 0
     data = json.loads(capsys.readouterr().out)
@@ -290,7 +290,7 @@ def test_fit_png_is_titled_with_the_data_file_and_convention(tmp_path, monkeypat
 
 def test_reproduce_table_shows_a_missing_difference_as_a_dash():
     """Rows the paper measured (Table 4 d, 15.54 m/s) have no difference: "-", not "-%"."""
-    from indicial.cli.reproduce import ReproducedRow, format_table
+    from indicial.workflows.reproduce import ReproducedRow, format_table
 
     rows = [ReproducedRow(4, "d", "Wind tunnel tests", 15.54, 7.37, 5.62, None, None, None,
                           None, None, "measurement"),
@@ -419,13 +419,13 @@ def test_implausible_rho_warns_once_in_one_line(tmp_path, capsys):
 
 def test_an_overflow_is_one_line(monkeypatch, capsys):
     """A value like f_torsion = 1e200 overflowed with a traceback (issue 13 item 5)."""
-    from indicial.cli import commands
+    from indicial.cli import flutter
     from indicial.cli.entry import main
 
     def overflow(args):
         return 1e200 ** 2
 
-    monkeypatch.setattr(commands, "run_flutter", overflow)
+    monkeypatch.setattr(flutter, "run", overflow)
     assert main(["flutter", "streamlined"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("indicial flutter: error: the numbers overflow (OverflowError: ")
@@ -436,7 +436,7 @@ def test_a_response_that_is_not_finite_is_not_written(tmp_path):
     from types import SimpleNamespace
 
     from indicial.cli.entry import UserError
-    from indicial.cli.commands import _check_finite
+    from indicial.cli.simulate import _check_finite
 
     t = np.arange(5) * 0.1
     r = SimpleNamespace(t=t, y=np.array([0, 1, np.inf, np.nan, 0]), alpha=np.zeros(5))

@@ -49,7 +49,7 @@ def test_json_is_strict_nan_and_inf_become_null(tmp_path, capsys):
     """RFC 8259 JSON has no NaN/Infinity; undefined values (a fit's standard error) are null."""
     import argparse
 
-    from indicial.cli.commands import _emit
+    from indicial.cli._output import emit as _emit
 
     data = {"se": float("nan"), "U": np.float64(np.inf), "a": np.array([1.0, -np.inf]),
             "ok": 2.5, "n": np.int64(3)}

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from indicial import eigen_flutter, flat_plate_derivatives, flutter_onset, presets
-from indicial.cli.reproduce import compute_tables
+from indicial.workflows.reproduce import compute_tables
 
 from .conftest import RHO
 

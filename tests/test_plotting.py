@@ -33,7 +33,7 @@ def onset():
 
 def test_import_does_not_import_matplotlib():
     code = ("import sys, indicial; indicial.Section; indicial.flutter_onset; "
-            "import indicial.cases.sections, indicial.cli.commands, indicial.cli.figures; "
+            "import indicial.cases.sections, indicial.cli.flutter, indicial.cli.simulate, indicial.cli.fit, indicial.workflows.figures; "
             "print('matplotlib' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)

@@ -10,7 +10,7 @@ import pytest
 from indicial import studies
 from indicial import cli
 from indicial.cases.sections import read_case
-from indicial.cli.commands import _result_dict, flutter_case
+from indicial.workflows.flutter import flutter_case, result_dict as _result_dict
 
 
 def square(sample):

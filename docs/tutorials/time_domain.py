@@ -93,7 +93,7 @@ assert np.all((ratios > 1.6) & (ratios < 2.5))  # first order
 # ``indicial bench`` on the command line, at small sizes here.
 
 # %%
-from indicial.cli.bench import benchmark
+from indicial.workflows.benchmark import benchmark
 
 lengths = (300, 1000, 3000) if QUICK else (1000, 3000, 10000, 30000)
 result = benchmark(lengths=lengths, repeat=1 if QUICK else 3, peer_steps=1000,

@@ -15,11 +15,14 @@ carry the benchmark's) and can be overridden (``--Iu --Iw --Lu --Lw --Cu --Cw``)
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from pathlib import Path
 
+from . import _output
+
 METHODS = ("spectral", "covariance", "time")
+#: the files the command writes into its folder (an earlier result is any of them)
+OUTPUTS = ("buffeting.json", "buffeting-psd.png")
 ADMITTANCES = ("none", "davenport", "sears", "kuessner")
 AERODYNAMICS = ("model", "derivatives")  # indicial.wind.buffeting.AERODYNAMICS (a lazy import)
 
@@ -103,6 +106,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
+    """Run ``indicial buffeting``; returns the exit status."""
     from .._support import files as _files
     from ..wind.buffeting import read_buffeting_case
 
@@ -118,19 +122,45 @@ def run(args) -> int:
     buf = bc.buffeting
     # the output folder is claimed before any work: an earlier result is kept unless
     # --force, as for every command (indicial._support.files.claim)
-    names = ("buffeting.json", "buffeting-psd.png")
-    wanted = Path("indicial-output") / f"buffeting-{bc.name}"
-    out = _files.claim(args.out or wanted, names=names, force=args.force,
-                       explicit=args.out is not None)
-    if out != (args.out or wanted):
-        print(f"indicial buffeting: {wanted} holds an earlier result (kept; --force replaces "
-              f"it): writing to {out}", file=sys.stderr)
+    out = _output.claim(args, OUTPUTS, Path("indicial-output") / f"buffeting-{bc.name}",
+                        "buffeting")
     nodes = args.nodes
     if buf.structure.n_nodes == 1 and nodes is not None:
         raise ValueError("--nodes: the case is a section (one strip); give --nodes only for "
                          "a bridge")
     if nodes is None and buf.nodes is not None:
         nodes = list(buf.nodes)  # the case's own response positions
+    results, psds = _run_all(args, buf, nodes)
+    data = {"case": bc.name, "notes": list(bc.notes), "admittance": str(args.admittance or
+            "case default"), "turbulence": vars_of(buf.turbulence), "nodes": nodes,
+            "spectral_aerodynamics": args.aerodynamics,
+            "results": results, "units": UNITS, "seconds": time.time() - started}
+    batch = _files.Batch()
+    written = [batch.json(out / "buffeting.json", data)]
+    if not args.no_plot:
+        fig = _plot(psds, bc.name)
+        if fig is not None:
+            written.append(batch.figure(fig, out / "buffeting-psd.png", dpi=120))
+    _output.finish(batch, out, "buffeting", _output.inputs(args, case_name=bc.name), started)
+    print(f"wrote {', '.join(str(f) for f in written)}, {out / _files.MANIFEST}")
+    return 0
+
+
+#: units of the numbers in buffeting.json
+UNITS = {"U": "m/s", "rms": {"lateral": "m", "vertical": "m", "torsion": "rad"},
+         "seconds": "s", "duration": "s", "dt": "s",
+         "filter_error": "relative PSD error of the shaping filters over the band",
+         "coherence_error": "relative error of the modal load matrix in the rational coherence model",
+         "rms_standard_error": "relative standard error of the RMS (record length)"}
+
+#: the run's diagnostics kept in buffeting.json
+_INFO = ("filter_error", "coherence_error", "n_states", "rms_standard_error", "duration", "dt",
+         "seed")
+
+
+def _run_all(args, buf, nodes) -> tuple[list, list]:
+    """Every wind speed by every method: the rows of ``results[]`` and the responses,
+    each row printed as it is done."""
     results, psds = [], []
     for U in args.U:
         for method in args.method:
@@ -143,9 +173,7 @@ def run(args) -> int:
             res = buf.run(U, method, nodes, **kwargs)
             seconds = time.time() - t0
             rms = {k: v for k, v in res.rms.items() if not k.startswith("q:")}
-            info = {k: v for k, v in res.info.items()
-                    if k in ("filter_error", "coherence_error", "n_states", "rms_standard_error",
-                             "duration", "dt", "seed")}
+            info = {k: v for k, v in res.info.items() if k in _INFO}
             if "rms_standard_error" in info:
                 info["rms_standard_error"] = {k: v for k, v in info["rms_standard_error"].items()
                                               if not k.startswith("q:")}
@@ -154,29 +182,11 @@ def run(args) -> int:
             psds.append(res)
             cells = "  ".join(f"{k} {v:.4g}" for k, v in rms.items())
             print(f"U = {U:g} m/s  {method:<10s}  {cells}", flush=True)
-    units = {"U": "m/s", "rms": {"lateral": "m", "vertical": "m", "torsion": "rad"},
-             "seconds": "s", "duration": "s", "dt": "s",
-             "filter_error": "relative PSD error of the shaping filters over the band",
-             "coherence_error": "relative error of the modal load matrix in the rational coherence model",
-             "rms_standard_error": "relative standard error of the RMS (record length)"}
-    data = {"case": bc.name, "notes": list(bc.notes), "admittance": str(args.admittance or
-            "case default"), "turbulence": vars_of(buf.turbulence), "nodes": nodes,
-            "spectral_aerodynamics": args.aerodynamics,
-            "results": results, "units": units, "seconds": time.time() - started}
-    batch = _files.Batch()
-    written = [batch.json(out / "buffeting.json", data)]
-    if not args.no_plot:
-        fig = _plot(psds, bc.name)
-        if fig is not None:
-            written.append(batch.figure(fig, out / "buffeting-psd.png", dpi=120))
-    inputs = {"options": {k: (str(v) if isinstance(v, Path) else v)
-                          for k, v in vars(args).items()}, "case_name": bc.name}
-    _files.finish_run(batch, out, "buffeting", inputs, started=started)
-    print(f"wrote {', '.join(str(f) for f in written)}, {out / _files.MANIFEST}")
-    return 0
+    return results, psds
 
 
 def vars_of(turb) -> dict:
+    """The turbulence parameters of ``buffeting.json``."""
     return {k: getattr(turb, k) for k in ("Iu", "Iw", "Lu", "Lw", "kind", "Cu", "Cw")}
 
 

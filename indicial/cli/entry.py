@@ -1,11 +1,11 @@
 """The ``indicial`` command line.
 
-Subcommands come from :data:`COMMANDS`: each names a module that defines
-``add_arguments(parser)`` and ``run(args) -> int`` (or, where one module serves
-several subcommands, ``add_<name>_arguments`` and ``run_<name>``). Modules are imported only when
+Subcommands come from :data:`COMMANDS`: each names its own module, which defines
+``add_arguments(parser)`` and ``run(args) -> int``. Modules are imported only when
 their subcommand runs, so ``indicial --help`` does not import python-control.
 
-A user error (bad file, bad value, a run too large for memory) prints one line
+A user error (:class:`UserError`, any :class:`ValueError`: bad file, bad value, a run
+too large for memory) prints one line
 ``indicial <command>: error: ...`` and exits with status 2; no traceback. SIGTERM (and
 SIGHUP) are handled like SIGINT (Ctrl-C): the run stops, nothing half-written is left
 (:mod:`indicial._support.files`), and the status is 128 + the signal's number. A warning
@@ -22,20 +22,18 @@ import signal
 import sys
 import warnings
 
+from .._support.errors import UserError
+
 #: subcommand -> (module, one-line help)
 COMMANDS = {
     "reproduce": ("indicial.cli.reproduce", "reproduce the paper's Tables 4 and 10 (and figures)"),
-    "flutter": ("indicial.cli.commands", "flutter onset and damping/frequency against U for a case file"),
-    "simulate": ("indicial.cli.commands", "time history of a case at one wind speed, to CSV and a plot"),
-    "fit": ("indicial.cli.commands", "fit an indicial model to flutter derivatives, written as a case file"),
+    "flutter": ("indicial.cli.flutter", "flutter onset and damping/frequency against U for a case file"),
+    "simulate": ("indicial.cli.simulate", "time history of a case at one wind speed, to CSV and a plot"),
+    "fit": ("indicial.cli.fit", "fit an indicial model to flutter derivatives, written as a case file"),
     "bench": ("indicial.cli.bench", "benchmark the paper's full-history solver against the recursive engine"),
-    "study": ("indicial.workflows.studies", "flutter onsets (or another analysis) over a parameter grid or Monte Carlo samples, on Dask"),
+    "study": ("indicial.cli.study", "flutter onsets (or another analysis) over a parameter grid or Monte Carlo samples, on Dask"),
     "buffeting": ("indicial.cli.buffeting", "buffeting RMS and PSD of a case at wind speeds: spectral, covariance (Lyapunov), time"),
 }
-
-
-class UserError(Exception):
-    """An error in what the user gave (file, key, value); reported in one line."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -165,15 +163,12 @@ def _main(argv: list[str], prog: str) -> int:
     name = argv[0]
     module_name, help_ = COMMANDS[name]
     module = importlib.import_module(module_name)
-    key = name.replace("-", "_")
-    add = getattr(module, f"add_{key}_arguments", None) or module.add_arguments
-    run = getattr(module, f"run_{key}", None) or module.run
     sub = _Parser(prog=prog, description=help_)
-    add(sub)
+    module.add_arguments(sub)
     args = sub.parse_args(argv[1:])
     try:
         with _one_line_warnings(prog):
-            return int(run(args) or 0)
+            return int(module.run(args) or 0)
     except (UserError, ValueError, OSError) as err:  # OSError: unwritable --out, disk full
         print(f"{prog}: error: {_one_line(err)}", file=sys.stderr)
         return 2

@@ -1,7 +1,17 @@
 """Workflows: what a command computes for a case, reachable from Python too.
 
+* :mod:`~indicial.workflows.flutter`: the flutter onset of a case (``indicial flutter``);
+* :mod:`~indicial.workflows.simulate`: a run's settings, the modes of ``A(U)`` and the
+  PSD of a response (``indicial simulate``);
+* :mod:`~indicial.workflows.reproduce`: the paper's Tables 4 and 10, recomputed;
+* :mod:`~indicial.workflows.figures`: the paper's figures, redrawn;
+* :mod:`~indicial.workflows.benchmark`: the full-history solver against the recursive
+  engine (``indicial bench``);
 * :mod:`~indicial.workflows.studies`: an analysis over a parameter grid or Monte Carlo
   samples, in a loop or on Dask.
+
+None of them imports :mod:`indicial.cli`; an error in what a user gave is a
+:class:`~indicial._support.errors.UserError`, a :class:`ValueError`.
 """
 
 from .._support.lazy import exports
@@ -14,7 +24,24 @@ _NAMES = {
     "grid": "studies",
     "monte_carlo": "studies",
     "register_analysis": "studies",
+    "scheduler_kind": "studies",
     "study": "studies",
+    "FLUTTER_METHODS": "flutter",
+    "RESULT_UNITS": "flutter",
+    "flutter_case": "flutter",
+    "flutter_method": "flutter",
+    "flutter_structure": "flutter",
+    "result_dict": "flutter",
+    "eigen_frequencies": "simulate",
+    "eigen_modes": "simulate",
+    "response_psd": "simulate",
+    "simulate_settings": "simulate",
+    "ReproducedRow": "reproduce",
+    "compute_tables": "reproduce",
+    "format_table": "reproduce",
+    "draw_figures": "figures",
+    "blas_comparison": "benchmark",
+    "fit_exponent": "benchmark",
 }
 
 __all__ = sorted(_NAMES)

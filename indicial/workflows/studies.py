@@ -22,10 +22,10 @@ paid per batch, not per sample. Dask is an optional extra: ``pip install
 
 Analyses (:data:`ANALYSES`) are built from a case by a factory
 ``factory(case, fixed) -> analysis``; ``"flutter"`` gives the flutter onset exactly
-as ``indicial flutter CASE --rho R --damping Z`` does. Others (buffeting RMS, fits
+as ``indicial flutter CASE --rho R --damping Z`` does (:mod:`indicial.workflows.flutter`). Others (buffeting RMS, fits
 with uncertainty) plug in with :func:`register_analysis`.
 
-On the command line::
+On the command line (:mod:`indicial.cli.study`)::
 
     indicial study CASE --vary rho=1.2,1.25 --vary damping=0.003,0.005 --json
     indicial study CASE --sample damping=uniform:0.002:0.006 --samples 200 --seed 1
@@ -39,23 +39,18 @@ Examples
 
 from __future__ import annotations
 
-import argparse
 import csv
 import functools
 import io
 import itertools
 import math
 import os
-import sys
 import time
 import traceback
 from dataclasses import dataclass, field
 
 __all__ = ["ANALYSES", "StudyResult", "dask_available", "flutter_analysis", "grid",
-           "monte_carlo", "register_analysis", "study"]
-
-# (the command line's entry points are add_arguments and run; 'indicial study' would
-# take a function named run_study for its runner)
+           "monte_carlo", "register_analysis", "scheduler_kind", "study"]
 
 
 # --------------------------------------------------------------------------- samples
@@ -122,7 +117,7 @@ FLUTTER_INPUTS = ("rho", "damping", "U_max", "n_grid")
 
 
 def _flutter_sample(case, fixed, sample) -> dict:
-    from ..cli.commands import _result_dict, flutter_case
+    from .flutter import flutter_case, result_dict
 
     inputs = {**fixed, **sample}
     unknown = sorted(set(inputs) - set(FLUTTER_INPUTS) - {"method"})
@@ -133,7 +128,7 @@ def _flutter_sample(case, fixed, sample) -> dict:
     results = flutter_case(case, inputs.get("method"), inputs.get("U_max"),
                            None if n_grid is None else int(n_grid), inputs.get("rho"),
                            damping=inputs.get("damping"))
-    d = _result_dict(results[0])
+    d = result_dict(results[0])
     d.pop("U_range", None)
     participation = d.pop("participation", None)
     if participation:
@@ -288,7 +283,7 @@ def study(analysis, samples, *, scheduler=None, batch_size: int | None = None,
     total = len(items)
     say = progress or (lambda done, total: None)
     started = time.perf_counter()
-    kind = _scheduler_kind(scheduler)
+    kind = scheduler_kind(scheduler)
     if scheduler is None and total <= _workers():
         kind = "loop"  # too few samples to pay for starting worker processes
     if kind == "loop":
@@ -317,7 +312,15 @@ def study(analysis, samples, *, scheduler=None, batch_size: int | None = None,
 LOCAL_SCHEDULERS = ("threads", "processes", "sync")
 
 
-def _scheduler_kind(scheduler) -> str:
+def scheduler_kind(scheduler) -> str:
+    """Where ``scheduler`` runs a study: ``"loop"``, a local Dask scheduler's name or
+    ``"distributed"``.
+
+    Raises
+    ------
+    ValueError
+        If ``scheduler`` is none of those, or needs Dask and Dask is not installed.
+    """
     if scheduler is None:
         return "processes" if dask_available() else "loop"
     if isinstance(scheduler, str):
@@ -384,146 +387,3 @@ def _run_distributed(analysis, batches, scheduler, say, total):
         if own:
             client.close()
     return rows, where
-
-
-# --------------------------------------------------------------------------- command line
-
-
-def _vary(text: str):
-    name, sep, values = text.partition("=")
-    name = name.strip()
-    if not sep or not name or not values.strip():
-        raise argparse.ArgumentTypeError(f"must be NAME=V1,V2,..., got {text!r}")
-    try:
-        vals = [float(v) for v in values.split(",") if v.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"{name}: values must be numbers separated by commas, got {values!r}") from None
-    if not vals or not all(math.isfinite(v) for v in vals):
-        raise argparse.ArgumentTypeError(f"{name}: give finite numbers, got {values!r}")
-    return name, vals
-
-
-def _sample(text: str):
-    name, sep, spec = text.partition("=")
-    kind, _, params = spec.partition(":")
-    try:
-        p = [float(v) for v in params.split(":") if v.strip()]
-    except ValueError:
-        p = None
-    if not sep or not name.strip() or kind not in DISTRIBUTIONS or p is None \
-            or len(p) != DISTRIBUTIONS[kind][0]:
-        raise argparse.ArgumentTypeError(
-            f"must be NAME=uniform:LO:HI, NAME=normal:MEAN:SD or NAME=lognormal:MEDIAN:SIGMA, "
-            f"got {text!r}")
-    return name.strip(), (kind, *p)
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options of ``indicial study``."""
-    parser.add_argument("case", help="case file or shipped case name")
-    parser.add_argument("--vary", type=_vary, action="append", default=[], metavar="NAME=V1,V2",
-                        help="an input and its values; every combination is run "
-                             "(flutter: rho [kg/m^3], damping [-, one ratio for every mode "
-                             "or DoF as in 'indicial flutter --damping'], U_max [m/s], n_grid)")
-    parser.add_argument("--sample", type=_sample, action="append", default=[],
-                        metavar="NAME=DIST:P1:P2",
-                        help="a Monte Carlo input: uniform:LO:HI, normal:MEAN:SD or "
-                             "lognormal:MEDIAN:SIGMA (with --samples; combined with every "
-                             "--vary combination)")
-    parser.add_argument("--samples", type=int, default=100,
-                        help="number of Monte Carlo samples (default 100)")
-    parser.add_argument("--seed", type=int, default=None, help="random seed of the samples")
-    parser.add_argument("--analysis", default="flutter",
-                        help=f"analysis per sample (default flutter; known: "
-                             f"{', '.join(sorted(ANALYSES))})")
-    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                        help="a dask.distributed scheduler address (tcp://host:8786), or "
-                             "threads, processes, sync, loop; default: Dask's local "
-                             "processes when Dask is installed, else a plain loop")
-    parser.add_argument("--out", default=None, help="folder to write study.csv and study.json to "
-                                                    "(with a manifest.json)")
-    parser.add_argument("--force", action="store_true",
-                        help="replace an earlier result in --out (default: keep it)")
-    parser.add_argument("--json", action="store_true", help="print the results as JSON")
-    parser.add_argument("--no-progress", action="store_true", help="no progress on stderr")
-
-
-def study_samples(args) -> list[dict]:
-    """The samples of the command line: the --vary grid times the --sample draws."""
-    from ..cli.entry import UserError
-
-    names = [n for n, _ in args.vary] + [n for n, _ in args.sample]
-    dup = sorted({n for n in names if names.count(n) > 1})
-    if dup:
-        raise UserError(f"{', '.join(dup)} given more than once")
-    if not names:
-        raise UserError("give at least one --vary NAME=V1,V2 or --sample NAME=DIST:P1:P2")
-    base = grid(**dict(args.vary)) if args.vary else [{}]
-    if args.sample:
-        if args.samples < 1:
-            raise UserError(f"--samples must be >= 1, got {args.samples}")
-        draws = monte_carlo(args.samples, args.seed, **dict(args.sample))
-        return [{**b, **d} for b in base for d in draws]
-    return base
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run ``indicial study``; returns the exit status."""
-    from .._support import files as _files
-    from ..cli.entry import UserError
-    from ..cli.commands import RESULT_UNITS, _case
-
-    if args.analysis not in ANALYSES:
-        raise UserError(f"--analysis must be one of {', '.join(sorted(ANALYSES))}, got "
-                        f"{args.analysis!r}")
-    samples = study_samples(args)  # an invalid value fails its sample, recorded
-    case = _case("study", args.case)
-    out = None if args.out is None else _files.claim(
-        args.out, names=("study.csv", "study.json"), force=args.force, explicit=True)
-    analysis = ANALYSES[args.analysis](case, {})
-    _kind = _scheduler_kind(args.scheduler)  # an unknown scheduler fails before the run
-
-    shown = [0.0]
-
-    def progress(done, total):
-        if args.no_progress:
-            return
-        now = time.perf_counter()
-        if done == total or now - shown[0] > 0.5:
-            shown[0] = now
-            print(f"indicial study: {done}/{total} samples", file=sys.stderr, flush=True)
-
-    res = study(analysis, samples, scheduler=args.scheduler, progress=progress)
-    data = {"case": case.name, "file": str(case.path), "analysis": args.analysis,
-            **res.to_dict(), "units": {**RESULT_UNITS, "damping": "-", "seconds": "s"}}
-    if out is not None:  # staged, then put in place together with a manifest
-        batch = _files.Batch()
-        batch.text(out / "study.csv", res.to_csv())
-        batch.json(out / "study.json", data)
-        inputs = {"options": {k: v for k, v in vars(args).items() if k != "json"},
-                  "case_file": None if case.path is None else str(case.path),
-                  "case_name": case.name}
-        _files.finish_run(batch, out, "study", inputs)
-    if args.json:
-        sys.stdout.write(_files.dumps_json(data))
-    else:
-        cols = [c for c in res.columns if c in ("sample", *res.inputs, "U", "f", "kind",
-                                                 "branch", "error")]
-        lines = [f"{case.name}: {len(res.rows)} samples of {args.analysis} on {res.scheduler} "
-                 f"in {res.seconds:.3g} s, {len(res.failed)} failed",
-                 "  ".join(f"{c:>10}" for c in cols)]
-        for r in res.rows:
-            lines.append("  ".join(f"{_fmt(r.get(c)):>10}" for c in cols))
-        if out is not None:
-            lines.append(f"wrote {out / 'study.csv'}, {out / 'study.json'}")
-        print("\n".join(lines))
-    return 0
-
-
-def _fmt(v) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, float):
-        return f"{v:.6g}"
-    return str(v)

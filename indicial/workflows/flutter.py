@@ -1,0 +1,194 @@
+"""The flutter onset of a case, as ``indicial flutter`` computes it.
+
+:func:`flutter_case` runs the state-space eigenvalues of the case's indicial model, p-k
+with flutter derivatives, or both, on the case's structure with a damping ratio and a
+subset of modes applied (:func:`flutter_structure`); :func:`result_dict` is one result as
+``flutter.json`` holds it, in the units of :data:`RESULT_UNITS`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._support.errors import UserError
+
+FLUTTER_METHODS = ("state-space", "p-k", "both")
+
+#: units of the numbers in a flutter result (flutter.json, fit.json)
+RESULT_UNITS = {"U": "m/s", "f": "Hz", "U_red": "-, U/(f B)", "heave_torsion_ratio": "m/rad",
+                "phase": "deg, heave relative to torsion", "U_range": "m/s", "rho": "kg/m^3"}
+
+#: lag rates of the rational model fitted for the state space of a bridge case that
+#: has measured derivatives only
+FIT_LAGS = 2
+
+
+def flutter_structure(case, damping=None, modes=None):
+    """The case's structure with ``--damping`` and ``--modes`` applied.
+
+    Raises
+    ------
+    UserError
+        If a mode number exceeds the structure's.
+    """
+    from ..structure.modal import as_structure
+
+    st = case.section
+    if damping is None and modes is None:
+        return st
+    st = as_structure(st)
+    if modes is not None:
+        N = st.n_coordinates
+        if max(modes) > N:
+            raise UserError(f"--modes {','.join(map(str, modes))}: the case has modes 1..{N} "
+                            f"({', '.join(st.branches)})")
+        st = st.select([m - 1 for m in modes])
+    if damping is not None:
+        st = st.with_damping(damping)
+    return st
+
+
+def _lowest_frequency(structure) -> float:
+    """The lowest still-air frequency [Hz] of a structure."""
+    from ..structure.modal import as_structure
+
+    return float(np.min(np.abs(as_structure(structure).still_air()[0].imag))) / (2 * np.pi)
+
+
+def _model_derivatives(case, U_max: float, structure=None):
+    """The model's own flutter derivatives, on a grid wide enough for a p-k search."""
+    from ..structure.modal import as_structure
+
+    st = as_structure(case.section if structure is None else structure)
+    hi = max(30.0, 2.0 * U_max / (_lowest_frequency(st) * st.B))
+    return case.model.derivatives(np.linspace(0.2, hi, 800))
+
+
+def json_number(x):
+    """``x`` as a float, or ``None`` where JSON has no number for it (None, inf, NaN)."""
+    return None if x is None or not np.isfinite(x) else float(x)
+
+
+def result_dict(r) -> dict:
+    """A :class:`~indicial.analysis.flutter.FlutterResult` as ``flutter.json`` holds it."""
+    d = {
+        "method": r.method, "found": r.found, "U": json_number(r.U), "f": json_number(r.f),
+        "U_red": json_number(r.U_red), "kind": r.kind, "branch": r.branch,
+        "heave_torsion_ratio": json_number(r.heave_torsion_ratio),
+        "phase": json_number(r.phase), "U_range": list(r.U_range), "message": r.message,
+    }
+    if r.participation is not None:
+        d["participation"] = {b: float(p) for b, p in zip(r.sweep.branches, r.participation)}
+    return d
+
+
+def flutter_method(case, method: str | None = None) -> str:
+    """The method of a flutter run: ``method``, else the case's, else by what it has.
+
+    Raises
+    ------
+    UserError
+        If the case cannot support the method (no model for state-space, nothing for
+        p-k).
+    """
+    where = case.path or case.name
+    method = method or case.flutter.get("method") or (
+        "state-space" if case.model is not None else "p-k"
+    )
+    if method not in FLUTTER_METHODS:
+        raise UserError(f"method must be one of {', '.join(FLUTTER_METHODS)}; got {method!r}")
+    fittable = case.bridge is not None and case.bridge.measured_range is not None
+    if method in ("state-space", "both") and case.model is None and not fittable:
+        raise UserError(f"{where}: has no [model] table; the state-space method needs an "
+                        f"indicial model (use --method p-k with [derivatives])")
+    if method == "p-k" and case.model is None and case.derivatives is None:
+        raise UserError(f"{where}: has neither [model] nor [derivatives]; p-k needs one")
+    return method
+
+
+def flutter_case(case, method: str | None = None, U_max: float | None = None,
+                 n_grid: int | None = None, rho: float | None = None, progress=None,
+                 damping: float | None = None, modes=None):
+    """Flutter onset(s) of a case, by the state-space model, p-k, or both.
+
+    A bridge case with measured derivatives and no load model gets one for the state
+    space by :func:`indicial.identify.rational.fit_rational` (``FIT_LAGS`` shared lag rates on
+    the measured range).
+
+    Parameters
+    ----------
+    case : Case
+        From :func:`indicial.cases.sections.read_case`.
+    method : {"state-space", "p-k", "both"}, optional
+        Default: the case's ``[flutter] method``, else state-space when the case has
+        a model and p-k when it has only derivatives.
+    U_max : float, optional
+        Upper end of the search [m/s].
+    n_grid : int, optional
+        Number of wind speeds of the sweep.
+    rho : float, optional
+        Air density [kg/m^3]; default the case's.
+    progress : callable, optional
+        Called with a short message before each analysis.
+    damping : float, optional
+        One structural damping ratio for every mode or DoF.
+    modes : sequence of int, optional
+        A subset of the dry modes (1-based).
+
+    Returns
+    -------
+    list of FlutterResult
+
+    Raises
+    ------
+    ValueError
+        If the case cannot support the method (no model for state-space).
+    """
+    from .._support.memory import check_flutter
+    from ..analysis.flutter import _default_U_max
+
+    where = case.path or case.name
+    method = flutter_method(case, method)
+    rho = case.rho if rho is None else rho
+    st = flutter_structure(case, damping, modes)
+    U_max = U_max or case.flutter.get("U_max") or _default_U_max(st)
+    n_from = "--n-grid" if n_grid else f"{where}: flutter.n_grid"
+    n_grid = n_grid or case.flutter.get("n_grid") or (100 if case.bridge else 200)
+    check_flutter(n_grid, name=n_from)
+    say = progress or (lambda message: None)
+    results = []
+    if method in ("state-space", "both"):
+        results.append(_state_space(case, st, rho, U_max, n_grid, say))
+    if method in ("p-k", "both"):
+        results.append(_p_k(case, st, rho, U_max, n_grid, say))
+    return results
+
+
+def _state_space(case, st, rho, U_max, n_grid, say):
+    """The state-space onset; a load model is fitted to the derivatives if there is none."""
+    from ..analysis.flutter import flutter_onset
+
+    model = case.model
+    if model is None:
+        from ..identify.rational import fit_rational
+
+        lo, hi = case.bridge.measured_range
+        fit = fit_rational(case.derivatives, FIT_LAGS, U_red_range=(lo, hi))
+        model = fit.model
+        say(f"fitted a rational load model to the derivatives ({FIT_LAGS} lag rates, "
+            f"U_red {lo:g}-{hi:g}, worst misfit {100 * max(fit.residual.values()):.1f} %)")
+    say(f"state-space eigenvalues on {n_grid} wind speeds up to {U_max:g} m/s")
+    return flutter_onset(st, model, rho, U_max, n_grid=n_grid)
+
+
+def _p_k(case, st, rho, U_max, n_grid, say):
+    """The p-k onset with the case's derivatives, else the model's own, on their range."""
+    from ..analysis.flutter import eigen_flutter
+
+    if case.derivatives is not None:
+        fd, what = case.derivatives, "the case's flutter derivatives"
+    else:
+        fd, what = _model_derivatives(case, U_max, st), "the model's flutter derivatives"
+    say(f"p-k iteration with {what}")
+    U_data = fd.U_red_range[1] * st.B * _lowest_frequency(st)
+    return eigen_flutter(st, fd, rho, U_max=min(U_max, U_data), n_grid=max(n_grid // 2, 3))
