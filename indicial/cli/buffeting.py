@@ -18,7 +18,7 @@ import argparse
 import time
 from pathlib import Path
 
-from . import _output
+from . import _options, _output
 
 METHODS = ("spectral", "covariance", "time")
 #: the files the command writes into its folder (an earlier result is any of them)
@@ -28,20 +28,14 @@ AERODYNAMICS = ("model", "derivatives")  # indicial.wind.buffeting.AERODYNAMICS 
 
 
 def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    value = _options.as_float(text)
     if not value > 0 or value != value or value == float("inf"):
         raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
     return value
 
 
 def _non_negative(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    value = _options.as_float(text)
     if not value >= 0 or value == float("inf"):
         raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
     return value
