@@ -29,8 +29,6 @@ import indicial
 #: imported)``, ``("cycle", *modules)`` (sorted) or ``("size", module)``. An entry that
 #: no longer occurs fails too, so that the list only shrinks.
 KNOWN_VIOLATIONS = frozenset({
-    ("layer", "indicial.workflows.studies", "indicial.cli.commands"),
-    ("layer", "indicial.workflows.studies", "indicial.cli.entry"),
 })
 
 PACKAGE = Path(indicial.__file__).resolve().parent
