@@ -232,3 +232,90 @@ def test_an_interrupt_swallowed_by_a_finaliser_still_stops_the_run():
         gc.collect()
         for _ in range(1000):  # the re-raised signal is handled between bytecodes
             time.sleep(0.001)
+
+
+# ----------------------------------------------------------------- issue 21 items 9-11
+
+
+def _tree(folder: Path) -> dict:
+    """Every file and folder under ``folder`` (hidden ones too), with its bytes."""
+    return {str(p.relative_to(folder)): p.read_bytes() if p.is_file() else None
+            for p in sorted(folder.rglob("*"))}
+
+
+def test_a_run_into_a_folder_in_use_is_refused(tmp_path, monkeypatch, capsys):
+    """A long run (here: a claim, as buffeting makes at its start) holds its --out:
+    a flutter or simulate run into it meanwhile, even with --force, is refused in one
+    line and neither writes nor deletes anything there."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "deck.toml").write_text(CASE)
+    out = _files.claim(tmp_path / "out", names=("buffeting.json",))
+    try:
+        before = _tree(out)
+        for argv in (["simulate", "deck.toml"], ["flutter", "deck.toml", "--n-grid", "20"]):
+            assert main([*argv, "--out", str(out), "--force"]) == 2
+            err = capsys.readouterr().err
+            assert err == (f"indicial {argv[0]}: error: --out {str(out)!r} is in use by another "
+                           f"run (process {os.getpid()}); wait for it to finish, or give "
+                           f"another --out\n")
+            assert _tree(out) == before
+        batch = _files.Batch()
+        batch.text(out / "buffeting.json", "{}\n")
+        _files.finish_run(batch, out, "buffeting", {})
+    finally:
+        _files.release(out)
+    assert sorted(_tree(out)) == ["buffeting.json", "manifest.json"]
+    assert main(["simulate", "deck.toml", "--out", str(out)]) == 2  # an earlier result
+    assert "holds the result of an earlier run" in capsys.readouterr().err
+
+
+def test_a_full_disk_with_force_keeps_the_earlier_result(tmp_path, monkeypatch, capsys):
+    """A write that fails part-way (the disk is full) under --force: the earlier result
+    and its manifest stay as they were, and the error names the file."""
+    out = tmp_path / "out"
+    study = ["study", "streamlined", "--scheduler", "loop", "--no-progress", "--out", str(out)]
+    assert main([*study, "--vary", "rho=1.2"]) == 0
+    before = _tree(out)
+    write, calls = _files._write_new, []
+
+    def full_disk(path, content):
+        calls.append(path)
+        if len(calls) == 2:
+            write(path, content[:100])
+            raise OSError(28, "No space left on device")
+        write(path, content)
+
+    monkeypatch.setattr(_files, "_write_new", full_disk)
+    assert main([*study, "--vary", "rho=1.3", "--force"]) == 2
+    err = capsys.readouterr().err.splitlines()[-1]
+    assert err == (f"indicial study: error: [Errno 28] cannot write "
+                   f"{str(out / 'study.json')!r}: No space left on device; no file was "
+                   f"replaced")
+    assert _tree(out) == before
+
+
+@pytest.mark.parametrize("argv", [
+    ["buffeting", "iabse-1.1a", "--U", "15", "--nodes", "0"],  # --nodes on a section
+    ["buffeting", "iabse-1.1a", "--U", "1e6"],                 # above the onset
+    ["study", "streamlined", "--vary", "rho=1.2", "--scheduler", "nope"],
+    ["bench", "--case", "nope"],
+    ["simulate", "bluff-2", "--t-end", "0.1", "INTERRUPT"],    # Ctrl-C during the run
+], ids=lambda a: " ".join(a[:3]))
+def test_a_failed_run_leaves_no_folder(tmp_path, monkeypatch, capsys, argv):
+    """A run that fails after its folder was made removes the folders it made, and
+    leaves one that was there before (empty or not) as it was."""
+    if argv[-1] == "INTERRUPT":
+        from indicial.analysis import response
+
+        def interrupted(*args, **kwargs):
+            raise KeyboardInterrupt
+
+        monkeypatch.setattr(response, "simulate", interrupted)
+        argv = argv[:-1]
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "empty").mkdir()
+    status = 130 if argv[0] == "simulate" else 2
+    for out in ("new/sub/out", "empty"):
+        assert main([*argv, "--out", out]) == status
+        assert "Traceback" not in capsys.readouterr().err
+        assert sorted(_tree(tmp_path)) == ["empty"]

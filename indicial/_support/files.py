@@ -1,10 +1,24 @@
 """Writing output files whole or not at all, and never over a result by accident.
 
-* Every output is prepared in memory and put in place by a rename from a hidden
-  temporary file beside it (:class:`Batch`); a killed run leaves the earlier files
-  as they were and no temporary file (:func:`sweep` removes any a SIGKILL left).
+* Every output is prepared in memory (:class:`Batch`) and put in place in two steps:
+  first every file is written to a hidden temporary file beside its place; only
+  when all of them are written are the earlier files moved aside and the new ones
+  renamed in, the manifest last. A failing write (a full disk, even with ``--force``)
+  or rename leaves the earlier result and its manifest as they were, and no
+  temporary file. A killed run leaves the earlier files as they were; a SIGKILL in
+  the few milliseconds of the renames can leave hidden files, which the next claim
+  of the folder tidies (:func:`sweep`: the earlier files go back unless every new
+  one was in place).
 * A command's results go to one folder (:func:`claim`): an earlier result there is
   kept unless ``--force``; the default folder moves aside to ``<name>-2``, ...
+* The folder is the run's from :func:`claim` to :func:`finish_run`: an exclusive
+  ``flock`` of its hidden file :data:`LOCK`. A second run into it meanwhile is
+  refused (``--out ... is in use by another run``; a default folder in use moves
+  aside as above), so neither replaces nor deletes the other's result. The lock
+  ends with its process, however it ends: the file a killed run leaves is taken
+  over by the next claim. Forked worker processes do not inherit it.
+* A run that fails leaves no folder it created (:func:`run_scope`, around every
+  command, removes those still empty), and never removes one that existed before.
 * Each folder gets a ``manifest.json`` (:func:`manifest`): the command, its inputs
   (with the case file's text and SHA-256), the version of indicial and its
   dependencies, the time, and every file written with its size and SHA-256.
@@ -14,16 +28,66 @@ from __future__ import annotations
 
 import contextlib
 import io
+import itertools
 import json
 import math
 import os
 import secrets
 import signal
+import warnings
 from pathlib import Path
+
+
+def _mkdirs(folder: Path) -> list[Path]:
+    """Create ``folder`` and its missing parents; returns those this call created."""
+    missing = []
+    while not os.path.lexists(folder) and folder != folder.parent:
+        missing.append(folder)
+        folder = folder.parent
+    made = []
+    try:
+        for path in reversed(missing):
+            try:
+                os.mkdir(path)
+            except FileExistsError:  # made meanwhile by another process: not ours
+                continue
+            made.append(path)
+    except BaseException:
+        _remove_empty(made)
+        raise
+    return made
+
+
+def _remove_empty(folders) -> None:
+    """Remove those of ``folders`` (listed parents first) that are empty."""
+    for folder in reversed(list(folders)):
+        with contextlib.suppress(OSError):
+            os.rmdir(folder)
+
+
+def _make_folder(out: Path, option: str = "--out") -> list[Path]:
+    """Create the output folder ``out`` (if needed); returns the folders created.
+
+    Raises ValueError, naming ``option``, if ``out`` is not a usable folder.
+    """
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"{option} {str(out)!r} exists and is not a folder")
+    try:
+        made = _mkdirs(out)
+    except OSError as err:
+        raise ValueError(f"{option} {str(out)!r} cannot be created: "
+                         f"{err.strerror or type(err).__name__}") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        _remove_empty(made)
+        raise ValueError(f"{option} {str(out)!r} is not writable")
+    return made
 
 
 def output_dir(path) -> Path:
     """Create (if needed) and return the output folder ``path``.
+
+    Inside :func:`run_scope` the folders it creates are removed again if the run
+    leaves them empty.
 
     Raises
     ------
@@ -32,15 +96,9 @@ def output_dir(path) -> Path:
         file, permission denied, ...) or is not writable; the message names it.
     """
     out = Path(path)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {str(out)!r} exists and is not a folder")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise ValueError(f"--out {str(out)!r} cannot be created: "
-                         f"{err.strerror or type(err).__name__}") from None
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise ValueError(f"--out {str(out)!r} is not writable")
+    made = _make_folder(out)
+    if _RUN["depth"]:
+        _RUN["made"] += made
     return out
 
 
@@ -54,9 +112,13 @@ def _umask() -> int:
 #: ``.<name>.indicial-tmp-<pid>-<random>``; :func:`sweep` removes those of dead processes.
 TMP_MARK = ".indicial-tmp-"
 
+#: Marks an earlier file moved aside while the new ones are renamed in:
+#: ``.<name>.indicial-old-<pid>-<random>``; :func:`sweep` puts back those of dead processes.
+OLD_MARK = ".indicial-old-"
 
-def _temp_path(path: Path) -> Path:
-    return path.parent / f".{path.name}{TMP_MARK}{os.getpid()}-{secrets.token_hex(4)}"
+
+def _temp_path(path: Path, mark: str = TMP_MARK) -> Path:
+    return path.parent / f".{path.name}{mark}{os.getpid()}-{secrets.token_hex(4)}"
 
 
 def _alive(pid: int) -> bool:
@@ -71,28 +133,55 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def sweep(folder) -> list[Path]:
-    """Remove temporary files left in ``folder`` (and its subfolders) by killed runs.
+def _dead_pid(path: Path, mark: str) -> int | None:
+    """The process that named ``path`` with ``mark``, if it is gone; else None."""
+    pid = path.name.rsplit(mark, 1)[1].split("-", 1)[0]
+    return int(pid) if pid.isdigit() and not _alive(int(pid)) else None
 
-    Only files named by this module (:data:`TMP_MARK`) whose process is gone are
-    removed; another run's files in progress are left alone.
+
+def sweep(folder) -> list[Path]:
+    """Tidy what killed runs left in ``folder`` (and its subfolders).
+
+    Only files named by this module whose process is gone are touched; another
+    run's files in progress are left alone. Temporary files (:data:`TMP_MARK`) are
+    removed. An earlier file moved aside (:data:`OLD_MARK`) goes back to its place
+    if its run was killed before every new file was in place (a temporary file of
+    that run is left), so the earlier result is whole again with its manifest; it
+    is removed if the new result was complete.
 
     Returns
     -------
     list of Path
-        The files removed.
+        The files removed or put back.
     """
     folder = Path(folder)
-    removed = []
+    done = []
     if not folder.is_dir():
-        return removed
-    for p in folder.rglob(f"*{TMP_MARK}*"):
-        pid = p.name.rsplit(TMP_MARK, 1)[1].split("-", 1)[0]
-        if pid.isdigit() and not _alive(int(pid)):
-            with contextlib.suppress(OSError):
+        return done
+    temps = [(p, pid) for p in folder.rglob(f"*{TMP_MARK}*")
+             if (pid := _dead_pid(p, TMP_MARK)) is not None]
+    unfinished = {pid for _, pid in temps}
+    for p in folder.rglob(f"*{OLD_MARK}*"):
+        pid = _dead_pid(p, OLD_MARK)
+        if pid is None:
+            continue
+        with contextlib.suppress(OSError):
+            if pid in unfinished:
+                os.replace(p, p.with_name(p.name[1:].rsplit(OLD_MARK, 1)[0]))
+            else:
                 p.unlink()
-                removed.append(p)
-    return removed
+            done.append(p)
+    for p, _ in temps:
+        with contextlib.suppress(OSError):
+            p.unlink()
+            done.append(p)
+    return done
+
+
+def _write_new(path: Path, content: bytes) -> None:
+    """Write ``content`` to the new file ``path`` (mode ``0o666 & ~umask``)."""
+    with open(path, "xb") as fh:
+        fh.write(content)
 
 
 @contextlib.contextmanager
@@ -111,6 +200,37 @@ def _replacing(path: Path):
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def _swap(temps: dict[Path, Path]) -> None:
+    """Rename each written temporary file (``temps``: path -> temporary) onto its path,
+    all or none, in order.
+
+    The earlier files are first moved aside (:data:`OLD_MARK`), so that an earlier
+    manifest never stands beside new files; if a rename fails, they go back and the
+    new files are removed. Folders in the way are left to fail the rename.
+    """
+    aside, placed = {}, []
+    try:
+        for path in temps:
+            if os.path.lexists(path) and not os.path.isdir(path):
+                aside[path] = _temp_path(path, OLD_MARK)
+                os.rename(path, aside[path])
+        for path, tmp in temps.items():
+            os.rename(tmp, path)
+            placed.append(path)
+    except BaseException:
+        for path in placed:
+            if path not in aside:
+                with contextlib.suppress(OSError):
+                    os.unlink(path)
+        for path, old in aside.items():
+            with contextlib.suppress(OSError):
+                os.replace(old, path)
+        raise
+    for old in aside.values():
+        with contextlib.suppress(OSError):
+            os.unlink(old)
 
 
 _HOLD = {"depth": 0, "pending": []}
@@ -149,15 +269,23 @@ def _signals_held():
                 handler(signum, None)
 
 
+def _figure_bytes(fig, path: Path, **kwargs) -> bytes:
+    """A matplotlib figure saved in memory, in the format of ``path``'s suffix."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format=path.suffix.lstrip(".") or "png", **kwargs)
+    return buf.getvalue()
+
+
 class Batch:
     """Outputs prepared in memory and put in place together by :meth:`commit`.
 
-    Nothing touches the disk before :meth:`commit`, which writes each file to a
-    hidden temporary file beside it and renames it into place, with SIGINT, SIGTERM
-    and SIGHUP deferred meanwhile (under the command line's handlers): a run killed before the commit leaves the earlier
-    result as it was, with no temporary file (a SIGKILL, which cannot be held, during
-    the commit's few milliseconds can leave one, which the next run's :func:`sweep`
-    removes).
+    Nothing touches the disk before :meth:`commit`, which writes every file to a
+    hidden temporary file beside it and then renames them all into place, with
+    SIGINT, SIGTERM and SIGHUP deferred meanwhile (under the command line's
+    handlers): a run killed before the commit, or a commit that fails, leaves the
+    earlier result as it was, with no temporary file (a SIGKILL, which cannot be
+    held, during the commit's few milliseconds can leave hidden files, which the next
+    run's :func:`sweep` tidies).
 
     Examples
     --------
@@ -208,35 +336,61 @@ class Batch:
 
     def figure(self, fig, path, **kwargs) -> Path:
         """Stage a matplotlib figure (the format follows the suffix)."""
-        path = Path(path)
-        buf = io.BytesIO()
-        fig.savefig(buf, format=path.suffix.lstrip(".") or "png", **kwargs)
-        return self.data(path, buf.getvalue())
+        return self.data(path, _figure_bytes(fig, Path(path), **kwargs))
 
     def commit(self, before=None) -> list[Path]:
         """Put every staged file in place (parents created); returns them.
 
-        ``before``, if given, is called first under the held signals (to remove an
-        earlier manifest, say).
+        Every file is first written to a hidden temporary file beside its place; only
+        when all are written are the earlier files moved aside and the new ones
+        renamed in, in the order staged. A write that fails (a full disk) or a rename
+        that fails changes nothing: the temporary files and the folders this commit
+        created are removed, the earlier files are put back, and the OSError names
+        the file. ``before``, if given, is called under the held signals once every
+        file is written, before any is put in place.
         """
         staged, self._staged = self._staged, {}
         with _signals_held():
-            if before is not None:
-                before()
-            for path, content in staged.items():
-                path.parent.mkdir(parents=True, exist_ok=True)
-                with _replacing(path) as tmp:
-                    with open(tmp, "wb") as fh:
-                        fh.write(content)
-                self.written.append(path)
+            made, temps = [], {}
+            try:
+                for path, content in staged.items():
+                    made += _mkdirs(path.parent)
+                    temps[path] = _temp_path(path)
+                    try:
+                        _write_new(temps[path], content)
+                    except OSError as err:
+                        raise OSError(err.errno, f"cannot write {str(path)!r}: "
+                                      f"{err.strerror or err}; no file was replaced") from err
+                if before is not None:
+                    before()
+                _swap(temps)
+            except BaseException:
+                for tmp in temps.values():
+                    with contextlib.suppress(OSError):
+                        os.unlink(tmp)
+                _remove_empty(made)
+                raise
+            self.written += list(staged)
         return list(staged)
+
+
+def _write_one(path, content: bytes) -> Path:
+    """Write one file whole: a temporary file beside it, renamed into place (a single
+    rename needs no :class:`Batch`); its missing parents are created."""
+    path = Path(path)
+    made = _mkdirs(path.parent)
+    try:
+        with _signals_held(), _replacing(path) as tmp:
+            _write_new(tmp, content)
+    except BaseException:
+        _remove_empty(made)
+        raise
+    return path
 
 
 def write_text(path, text: str) -> Path:
     """Write ``text`` to ``path`` atomically (a temporary file, then a rename)."""
-    with Batch() as batch:
-        batch.text(path, text)
-    return Path(path)
+    return _write_one(path, text.encode("utf-8"))
 
 
 def strict(data):
@@ -273,9 +427,7 @@ def write_json(path, data) -> Path:
 
 def save_figure(fig, path, **kwargs) -> Path:
     """Save a matplotlib figure atomically (the format follows the suffix)."""
-    with Batch() as batch:
-        batch.figure(fig, path, **kwargs)
-    return Path(path)
+    return _write_one(path, _figure_bytes(fig, Path(path), **kwargs))
 
 
 # --------------------------------------------------------------------------- runs
@@ -290,9 +442,112 @@ def holds_result(folder, names=()) -> list[str]:
     return found
 
 
+#: The hidden file of an output folder that a run holds locked (``flock``) while the
+#: folder is its own; it holds the run's process id, and goes when the run ends.
+LOCK = ".indicial-lock"
+
+
+class _InUse(Exception):
+    """The folder is locked by another run; the text names its process."""
+
+
+def _flock(fd: int) -> bool:
+    """Lock ``fd`` exclusively without waiting: False if another holds it.
+
+    Where files cannot be locked (no ``fcntl``, a file system without locks) a
+    warning says so and the run goes on unlocked.
+    """
+    try:
+        import fcntl
+
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return False
+    except (ImportError, OSError) as err:
+        warnings.warn(f"output folders cannot be locked here ({err}): another run into "
+                      f"the same folder at the same time is not detected")
+    return True
+
+
+def _lock(folder: Path) -> int | None:
+    """The descriptor of ``folder``'s :data:`LOCK`, locked; None if that file was
+    removed or replaced meanwhile (by its holder at its end: try again).
+
+    Raises :class:`_InUse` if another run holds it.
+    """
+    path = folder / LOCK
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    try:
+        if not _flock(fd):
+            holder = os.pread(fd, 32, 0).decode("ascii", "replace").strip()
+            raise _InUse(f" (process {holder})" if holder.isdigit() else "")
+        mine = os.fstat(fd)
+        try:
+            now = os.stat(path)
+        except FileNotFoundError:
+            now = None
+        if now is None or (now.st_dev, now.st_ino) != (mine.st_dev, mine.st_ino):
+            os.close(fd)
+            return None
+        with contextlib.suppress(OSError):  # the process id is for messages only
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        return fd
+    except BaseException:
+        os.close(fd)
+        raise
+
+
+class _Claim:
+    """This process's hold on an output folder: its :data:`LOCK` file, locked."""
+
+    def __init__(self, folder: Path, fd: int, made: list[Path]):
+        self.folder, self.fd, self.made = folder, fd, made
+        self.key = _key(folder)
+
+    @classmethod
+    def take(cls, folder: Path, option: str) -> _Claim:
+        """Create (as needed) and lock ``folder``; :class:`_InUse` if another run holds it."""
+        made = []
+        for _ in range(100):  # each retry follows another run's end; a few at most
+            made += _make_folder(folder, option)
+            try:
+                fd = _lock(folder)
+            except FileNotFoundError:  # the folder was removed meanwhile (a failed run's)
+                fd = None
+            except BaseException:
+                _remove_empty(made)
+                raise
+            if fd is not None:
+                return cls(folder, fd, made)
+        _remove_empty(made)
+        raise ValueError(f"{option} {str(folder)!r} cannot be locked: its {LOCK} keeps "
+                         f"changing")
+
+    def close(self) -> None:
+        """Unlock (the file goes first, while still locked) and remove the folders the
+        claim created if they are empty."""
+        with contextlib.suppress(OSError):
+            os.unlink(self.folder / LOCK)
+        os.close(self.fd)
+        _remove_empty(self.made)
+
+
+def _key(folder) -> str:
+    return str(Path(folder).resolve())
+
+
+#: the folders this process holds: resolved path -> _Claim
+_CLAIMS: dict[str, _Claim] = {}
+
+#: run_scope's nesting and the folders output_dir created inside it
+_RUN = {"depth": 0, "made": []}
+
+
 def claim(folder, *, names=(), force: bool = False, explicit: bool = True,
           option: str = "--out") -> Path:
-    """The folder a run writes into, never over an earlier result by accident.
+    """The folder a run writes into, never over an earlier result by accident, and
+    the run's alone until :func:`finish_run` (or :func:`release`).
 
     Parameters
     ----------
@@ -306,37 +561,107 @@ def claim(folder, *, names=(), force: bool = False, explicit: bool = True,
     explicit : bool
         ``folder`` was given by the user (``--out``): an earlier result there is an
         error without ``force``. A default folder instead moves aside to the first
-        free ``<folder>-2``, ``<folder>-3``, ...
+        free ``<folder>-2``, ``<folder>-3``, ... (free: no earlier result, and no
+        other run in it).
     option : str
         The option's name, for messages.
 
     Returns
     -------
     Path
-        The folder, created; stale temporary files of killed runs removed from it.
+        The folder, created and locked (its file :data:`LOCK`); what killed runs
+        left in it tidied (:func:`sweep`).
 
     Raises
     ------
     ValueError
-        If ``folder`` is not a usable folder, or holds an earlier result that
-        ``force`` does not allow to replace.
+        If ``folder`` is not a usable folder, holds an earlier result that ``force``
+        does not allow to replace, or another run (another process, or an earlier
+        claim of this one) holds it.
     """
-    out = Path(folder)
-    if not force:
-        found = holds_result(out, names)
-        if found and explicit:
+    base = Path(folder)
+    for n in itertools.count(1):
+        out = base if n == 1 else base.with_name(f"{base.name}-{n}")
+        found = [] if force else holds_result(out, names)
+        if not found:
+            try:
+                held = _Claim.take(out, option)
+            except _InUse as busy:
+                if explicit or force:
+                    raise ValueError(f"{option} {str(out)!r} is in use by another run{busy}; "
+                                     f"wait for it to finish, or give another {option}") from None
+                continue  # a default folder in use: the next one
+            try:
+                sweep(out)
+                found = [] if force else holds_result(out, names)  # written meanwhile
+            except BaseException:
+                held.close()
+                raise
+            if not found:
+                _CLAIMS[held.key] = held
+                return out
+            held.close()
+        if explicit:
             shown = ", ".join(found[:3]) + (", ..." if len(found) > 3 else "")
             raise ValueError(f"{option} {str(out)!r} holds the result of an earlier run "
                              f"({shown}); give --force to replace it, or another {option}")
-        n = 2
-        base = out
-        while found:
-            out = base.with_name(f"{base.name}-{n}")
-            found = holds_result(out, names)
-            n += 1
-    out = output_dir(out)
-    sweep(out)
-    return out
+
+
+def release(folder) -> None:
+    """End this process's claim of ``folder`` (:func:`claim`), if it holds one.
+
+    The lock is given up, and the folders the claim created are removed if they
+    are still empty (a run that failed before writing anything).
+    """
+    held = _CLAIMS.pop(_key(folder), None)
+    if held is not None:
+        held.close()
+
+
+@contextlib.contextmanager
+def run_scope():
+    """One command's run: on leaving it (a failure, an interrupt or success), every
+    folder claimed inside and not yet released is released (:func:`release`), and
+    the folders created inside that are still empty are removed.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from indicial._support.files import claim, run_scope
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "new"
+    >>> try:
+    ...     with run_scope():
+    ...         _ = claim(out)
+    ...         raise RuntimeError("the run fails")
+    ... except RuntimeError:
+    ...     pass
+    >>> out.exists()
+    False
+    """
+    before = set(_CLAIMS)
+    mark = len(_RUN["made"])
+    _RUN["depth"] += 1
+    try:
+        yield
+    finally:
+        _RUN["depth"] -= 1
+        for key in [k for k in _CLAIMS if k not in before]:
+            _CLAIMS.pop(key).close()
+        made = _RUN["made"][mark:]
+        del _RUN["made"][mark:]
+        _remove_empty(made)
+
+
+def _after_fork() -> None:
+    """A forked child (a worker) must not keep its parent's folders locked."""
+    for held in _CLAIMS.values():
+        with contextlib.suppress(OSError):
+            os.close(held.fd)
+    _CLAIMS.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork)
 
 
 def _sha256(data: bytes) -> str:
@@ -420,29 +745,31 @@ def manifest(command: str, inputs: dict, files, folder, *, started: float | None
 
 def finish_run(batch: Batch, folder, command: str, inputs: dict, *, started=None,
                argv=None) -> list[Path]:
-    """Commit ``batch`` into ``folder`` and write its manifest; returns the files.
+    """Commit ``batch`` into ``folder`` with its manifest, and release the folder;
+    returns the files.
 
-    The manifest is the batch's last file, so it appears with the outputs it lists;
-    the earlier ``manifest.json`` is removed first, and files it listed that this run
-    does not write are removed after (they belonged to the result replaced).
+    The manifest is the batch's last file, so it appears with the outputs it lists
+    (:meth:`Batch.commit`: all or none, the earlier manifest moved aside with the
+    earlier files); files the earlier manifest listed that this run does not write
+    are removed after (they belonged to the result replaced). The folder's claim
+    (:func:`claim`) ends here whether or not the commit succeeds.
     """
     folder = Path(folder)
-    old = folder / MANIFEST
-    previous = []
-    if old.is_file():
-        with contextlib.suppress(OSError, ValueError, TypeError, KeyError):
-            previous = [folder / e["file"] for e in json.loads(old.read_text())["files"]]
-
-    def forget():
-        with contextlib.suppress(FileNotFoundError):
-            old.unlink()
-
-    batch.json(old, manifest(command, inputs, dict(batch._staged), folder, started=started,
-                             argv=argv))
-    files = batch.commit(before=forget)
-    for stale in previous:
-        inside = os.path.commonpath([folder.resolve(), stale.resolve()]) == str(folder.resolve())
-        if inside and stale not in files and stale.name != MANIFEST:
-            with contextlib.suppress(OSError):
-                stale.unlink()
+    try:
+        old = folder / MANIFEST
+        previous = []
+        if old.is_file():
+            with contextlib.suppress(OSError, ValueError, TypeError, KeyError):
+                previous = [folder / e["file"] for e in json.loads(old.read_text())["files"]]
+        batch.json(old, manifest(command, inputs, dict(batch._staged), folder,
+                                 started=started, argv=argv))
+        files = batch.commit()
+        top = folder.resolve()
+        for stale in previous:
+            inside = os.path.commonpath([top, stale.resolve()]) == str(top)
+            if inside and stale not in files and stale.name != MANIFEST:
+                with contextlib.suppress(OSError):
+                    stale.unlink()
+    finally:
+        release(folder)
     return files

@@ -171,8 +171,10 @@ def _main(argv: list[str], prog: str) -> int:
     sub = _Parser(prog=prog, description=help_)
     add(sub)
     args = sub.parse_args(argv[1:])
-    try:
-        with _one_line_warnings(prog):
+    from .._support import files as _files
+
+    try:  # run_scope: the output folders are released, and a failed run's removed
+        with _one_line_warnings(prog), _files.run_scope():
             return int(run(args) or 0)
     except (UserError, ValueError, OSError) as err:  # OSError: unwritable --out, disk full
         print(f"{prog}: error: {_one_line(err)}", file=sys.stderr)
