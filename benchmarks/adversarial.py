@@ -19,7 +19,21 @@ It checks what issue 13 asks to show:
    (SIGTERM, SIGINT or SIGKILL, at a random time within the run): afterwards no
    temporary file is left, and the output folder holds either the earlier result or
    the new one, whole: every file its manifest lists has the listed SHA-256, and a
-   folder with no manifest holds nothing.
+   folder with no manifest holds nothing (but the lock file of a run killed with
+   SIGKILL, which the next run takes over).
+3. **Concurrent runs into one folder** (issue 21 item 9): two runs started together
+   into one ``--out`` (several tries): one writes, the other exits 2 with one error
+   line (the folder is in use, or holds the first one's result), and the folder holds
+   one whole result; a flutter run into the folder of a long buffeting run is refused
+   and the buffeting result is whole.
+4. **A full disk with --force** (item 10): a run over an earlier result with the
+   file size limited (``RLIMIT_FSIZE``: a full disk for every file larger than the
+   limit; one limit for each file of the result, so that each write fails in turn,
+   the manifest's too) exits 2 with one error line naming that file, and the folder
+   is byte for byte as before.
+5. **Failing runs** (item 11): runs that fail after their folder was made (an
+   error found during the run, SIGTERM or SIGINT) leave no folder they made, and
+   leave a folder that was there before.
 
 The script prints one line per failure and a summary, and exits with status 1 if
 anything failed.
@@ -42,6 +56,8 @@ from pathlib import Path
 _SCRIPT = Path(sys.executable).with_name("indicial")
 COMMAND = [str(_SCRIPT)] if _SCRIPT.exists() else [sys.executable, "-m", "indicial.cli"]
 TMP_MARK = ".indicial-tmp-"
+OLD_MARK = ".indicial-old-"  # an earlier file moved aside while the new ones go in
+LOCK = ".indicial-lock"  # the lock file of the run that holds a folder
 
 SECTION = """
 [section]
@@ -146,7 +162,8 @@ def _run(argv, cwd, timeout=120):
 
 
 def _temporaries(folder: Path) -> list[Path]:
-    return [p for p in folder.rglob("*") if TMP_MARK in p.name or p.name.startswith(".tmp")]
+    return [p for p in folder.rglob("*") if TMP_MARK in p.name or OLD_MARK in p.name
+            or p.name.startswith(".tmp")]
 
 
 def check_bad_input(work: Path, failures: list[str]) -> int:
@@ -260,7 +277,7 @@ def _manifest_consistent(folder: Path) -> str | None:
     """None if ``folder`` holds a whole result (or nothing); else what is wrong."""
     if not folder.exists():
         return None
-    names = sorted(p.name for p in folder.iterdir())
+    names = sorted(p.name for p in folder.iterdir() if p.name != LOCK)
     manifest = folder / "manifest.json"
     if not manifest.exists():
         return None if not names else f"files without a manifest: {names}"
@@ -275,6 +292,182 @@ def _manifest_consistent(folder: Path) -> str | None:
         if hashlib.sha256(f.read_bytes()).hexdigest() != entry["sha256"]:
             return f"listed file differs from the manifest: {entry['file']}"
     return None
+
+
+def _error_lines(err: str) -> list[str]:
+    return [line for line in err.strip().splitlines() if ": error:" in line]
+
+
+def _start(argv, cwd, **kwargs):
+    return subprocess.Popen(COMMAND + [str(a) for a in argv], cwd=cwd, text=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, **kwargs)
+
+
+def check_concurrent(work: Path, tries: int, failures: list[str]) -> int:
+    """Two runs into one --out at once; a flutter run into a running buffeting's folder."""
+    n = 0
+    for k in range(tries):
+        n += 1
+        out = work / f"both-{k}"
+        force = ["--force"] if k % 2 else []  # with --force too: still one at a time
+        procs = [_start(["simulate", "bluff-2", "--t-end", "5", "--out", out, *force], work)
+                 for _ in range(2)]
+        ends = [(p.wait(timeout=300), p.stderr.read()) for p in procs]
+        statuses = sorted(status for status, _ in ends)
+        refused = [err for status, err in ends if status == 2]
+        what = f"concurrent {k}: two simulate runs into one --out{' --force' * bool(force)}"
+        problems = []
+        if statuses != [0, 2]:
+            problems.append(f"statuses {statuses} (one should write, one be refused)")
+        for err in refused:
+            errors = _error_lines(err)
+            if len(errors) != 1 or not ("is in use by another run" in errors[0]
+                                        or "holds the result of an earlier run" in errors[0]):
+                problems.append(f"refused with: {err.strip()[-200:]}")
+        if any("Traceback" in err for _, err in ends):
+            problems.append("traceback")
+        wrong = _manifest_consistent(out)
+        if wrong or not (out / "manifest.json").is_file():
+            problems.append(wrong or "no result")
+        if problems:
+            failures.append(f"{what}: {'; '.join(problems)}")
+        else:
+            print(f"  ok  {what}: {_error_lines(refused[0])[0].split('error: ')[1][:80]}")
+    n += 1
+    out = work / "long-buffeting"
+    long = _start(["buffeting", "iabse-1.1a", "--U", "15", "--method", "time", "--duration",
+                   "3000", "--no-plot", "--out", out], work)
+    t0 = time.monotonic()
+    while not (out / LOCK).exists() and long.poll() is None and time.monotonic() - t0 < 60:
+        time.sleep(0.02)
+    flutter = _run(["flutter", "iabse-1.1a", "--method", "p-k", "--out", out, "--force"], work)
+    still = long.poll() is None
+    status, err = long.wait(timeout=600), long.stderr.read()
+    what = "a flutter run into a running buffeting's --out"
+    problems = []
+    if not still:
+        problems.append("the buffeting run ended before the flutter run (make it longer)")
+    errors = _error_lines(flutter.stderr)
+    if flutter.returncode != 2 or len(errors) != 1 or "is in use by another run" not in errors[0]:
+        problems.append(f"flutter: status {flutter.returncode}: {flutter.stderr.strip()[-200:]}")
+    names = sorted(p.name for p in out.iterdir()) if out.exists() else []
+    if status != 0 or names != ["buffeting.json", "manifest.json"]:
+        problems.append(f"buffeting: status {status}, folder {names}: {err.strip()[-200:]}")
+    wrong = _manifest_consistent(out)
+    if wrong:
+        problems.append(wrong)
+    if problems:
+        failures.append(f"{what}: {'; '.join(problems)}")
+    else:
+        print(f"  ok  {what}: {errors[0].split('error: ')[1][:80]}")
+    return n
+
+
+def _tree(folder: Path) -> dict:
+    return {str(p.relative_to(folder)): p.read_bytes() if p.is_file() else None
+            for p in sorted(folder.rglob("*"))}
+
+
+def check_full_disk(work: Path, failures: list[str]) -> int:
+    """--force over an earlier result while writes fail (a file-size limit): as before.
+
+    A study writes study.csv, study.json and manifest.json in that order; a case file
+    with a long comment makes the manifest (which holds its text) the largest, so that
+    a limit just below each file's size fails that very file, the earlier ones written.
+    """
+    import resource
+
+    case = work / "full.toml"
+    case.write_text(GOOD + "# a long comment, kept in the manifest\n" * 400)
+    out = work / "full"
+    argv = ["study", case, "--vary", "rho=1.1,1.2,1.3", "--scheduler", "loop",
+            "--no-progress", "--out", out, "--force"]
+    first = _run(argv, work)
+    if first.returncode != 0:
+        failures.append(f"full disk: the first run failed: {first.stderr.strip()[-200:]}")
+        return 1
+    listed = json.loads((out / "manifest.json").read_text())["files"]
+    sizes = [(e["file"], e["bytes"]) for e in listed]
+    sizes.append(("manifest.json", (out / "manifest.json").stat().st_size))
+    before = _tree(out)
+    for name, size in sizes:
+        def full(limit=size - 1):
+            resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+            signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # the write fails with EFBIG
+
+        proc = subprocess.run(COMMAND + [str(a) for a in argv], cwd=work, capture_output=True,
+                              text=True, timeout=300, preexec_fn=full)
+        errors = _error_lines(proc.stderr)
+        what = f"full disk with --force, failing at {name} ({size - 1} bytes the most)"
+        problems = []
+        if proc.returncode != 2 or len(errors) != 1 or "Traceback" in proc.stderr:
+            problems.append(f"status {proc.returncode}: {proc.stderr.strip()[-200:]}")
+        elif f"cannot write {str(out / name)!r}" not in errors[0]:
+            problems.append(f"failed elsewhere: {errors[0]}")
+        if _tree(out) != before:
+            problems.append("the earlier result changed")
+            before = _tree(out)
+        left = _temporaries(work)
+        if left:
+            problems.append(f"temporary files left: {[p.name for p in left]}")
+        if problems:
+            failures.append(f"{what}: {'; '.join(problems)}")
+        else:
+            print(f"  ok  {what}: {errors[0].split('error: ')[1][-60:]}")
+    return len(sizes)
+
+
+def _failing_runs() -> list[tuple[str, list[str]]]:
+    """Runs that fail after their output folder was made (name, argv)."""
+    return [
+        ("simulate overflows", ["simulate", "bluff-2", "--U", "1e6", "--t-end", "0.1"]),
+        ("buffeting --nodes on a section", ["buffeting", "iabse-1.1a", "--U", "15", "--nodes",
+                                            "0"]),
+        ("buffeting above the onset", ["buffeting", "iabse-1.1a", "--U", "1e6"]),
+        ("buffeting node outside the deck", ["buffeting", "iabse-2a", "--U", "15", "--nodes",
+                                             "99999"]),
+        ("study --scheduler unknown", ["study", "streamlined", "--vary", "rho=1.2",
+                                       "--scheduler", "nope"]),
+        ("bench --case unknown", ["bench", "--case", "nope"]),
+    ]
+
+
+def check_failing_runs(work: Path, failures: list[str]) -> int:
+    """Failing runs (errors, SIGTERM, SIGINT): no folder they made is left; one that was
+    there before stays."""
+    n = 0
+    (work / "was-there").mkdir(exist_ok=True)
+    runs = [(name, argv, None) for name, argv in _failing_runs()]
+    runs += [(f"simulate stopped by {sig.name}", ["simulate", "bluff-2", "--t-end", "30"], sig)
+             for sig in (signal.SIGTERM, signal.SIGINT)]
+    for name, argv, sig in runs:
+        for out in (work / "made" / "by" / "run", work / "was-there"):
+            n += 1
+            kind = "a new" if out.name == "run" else "an existing"
+            what = f"failing run: {name} into {kind} folder"
+            proc = _start([*argv, "--out", out], work)
+            seen = ""
+            if sig is not None:  # the run is under way (its folder made) once it says so
+                while "solver" not in seen and proc.poll() is None:
+                    seen += proc.stderr.readline()
+                time.sleep(0.3)
+                proc.send_signal(sig)
+            status, err = proc.wait(timeout=300), seen + proc.stderr.read()
+            problems = []
+            if status not in (2, 128 + signal.SIGTERM, 130) or "Traceback" in err:
+                problems.append(f"status {status}: {err.strip()[-200:]}")
+            if (work / "made").exists():
+                problems.append("left the folder it made")
+                shutil.rmtree(work / "made")
+            if not (work / "was-there").is_dir() or list((work / "was-there").iterdir()):
+                problems.append("changed the folder that was there")
+                (work / "was-there").mkdir(exist_ok=True)
+            if problems:
+                failures.append(f"{what}: {'; '.join(problems)}")
+            else:
+                last = (err.strip().splitlines() or [""])[-1]
+                print(f"  ok  {what}: {last.split(': ', 1)[-1][:80]}")
+    return n
 
 
 def check_kills(work: Path, n_kills: int, rng: random.Random, failures: list[str]) -> int:
@@ -328,19 +521,28 @@ def main(argv=None) -> int:
     parser.add_argument("--kills", type=int, default=20, help="kills (default: 20)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the kill moments")
     parser.add_argument("--keep", action="store_true", help="keep the work folder")
-    parser.add_argument("--kills-only", action="store_true", help="skip the bad-input part")
+    parser.add_argument("--kills-only", action="store_true",
+                        help="skip the bad-input, concurrency, full-disk and failing-run parts")
+    parser.add_argument("--tries", type=int, default=4,
+                        help="concurrent runs into one folder (default: 4)")
     args = parser.parse_args(argv)
     rng = random.Random(args.seed)
     work = Path(tempfile.mkdtemp(prefix="indicial-adversarial-"))
     failures: list[str] = []
     t0 = time.perf_counter()
     try:
-        n_bad = 0
+        n_bad = n_folder = 0
         if not args.kills_only:
             print("bad input through the command line:")
             n_bad = check_bad_input(work, failures)
             print("extreme but valid input:")
             n_bad += check_extreme(work, failures)
+            print("concurrent runs into one folder:")
+            n_folder = check_concurrent(work, args.tries, failures)
+            print("a full disk with --force:")
+            n_folder += check_full_disk(work, failures)
+            print("failing runs:")
+            n_folder += check_failing_runs(work, failures)
         print(f"kills at random moments (seed {args.seed}):")
         n_kill = check_kills(work, args.kills, rng, failures)
     finally:
@@ -350,7 +552,8 @@ def main(argv=None) -> int:
             print(f"work folder kept: {work}")
     for f in failures:
         print(f"FAIL {f}")
-    print(f"{n_bad} bad-input cases and {n_kill} kills in {time.perf_counter() - t0:.0f} s: "
+    print(f"{n_bad} bad-input cases, {n_folder} output-folder cases (concurrent runs, full "
+          f"disk, failing runs) and {n_kill} kills in {time.perf_counter() - t0:.0f} s: "
           f"{len(failures)} failures")
     return 1 if failures else 0
 

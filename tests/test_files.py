@@ -1,6 +1,10 @@
 """Output files are written whole or not at all."""
 
+import errno
 import json
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -83,11 +87,6 @@ def test_output_dir_that_cannot_be_made_is_a_value_error(tmp_path):
 
 
 # ----------------------------------------------------------------- claims (issue 21, item 9)
-
-import errno  # noqa: E402
-import os  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
 
 _CLAIM = """
 import os, sys
