@@ -110,6 +110,8 @@ def thin_airfoil(
     >>> bool(np.allclose(model.derivatives(grid).as_array(), fd.as_array(), rtol=1e-12))
     True
     """
+    # long for its docstring (the equations, the sign conventions, the reference); the
+    # code below is the circulatory terms and the added-mass matrices
     a = _checks.in_range("a", a, -1.0, 1.0)
     phi = wagner() if function is None else _as_function("function", function)
     pi = math.pi
@@ -233,6 +235,8 @@ def lin_model(
     ...                  paper.derivatives(grid).as_array(), rtol=1e-12, atol=1e-12))
     True
     """
+    # long for its docstring (the formulation, its equations and its sources); the code
+    # below is the model's assembly
     CL = _checks.finite("CL_slope", CL_slope)
     CM = _checks.finite("CM_slope", CM_slope)
     d = {
