@@ -97,7 +97,34 @@ def test_default_folder_is_named_after_the_case_file(tmp_path, monkeypatch, caps
     for stem in ("one", "two"):
         (tmp_path / f"{stem}.toml").write_text(CASE)
         assert main(["simulate", f"{stem}.toml"]) == 0
-    assert sorted(p.name for p in (tmp_path / "indicial-output").iterdir()) == ["one", "two"]
+    assert sorted(p.name for p in (tmp_path / "indicial-output").iterdir()) == [
+        "simulate-one", "simulate-two"]
+
+
+def test_default_folder_is_named_by_command_and_case(tmp_path, monkeypatch, capsys):
+    """Issue 21 item 21: two commands on one case get two folders (not deck/, deck-2/),
+    named <command>-<case file's stem>; a second run of one command moves aside."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "deck.toml").write_text(CASE + "[flutter]\nU_max = 30.0\nn_grid = 20\n")
+    assert main(["simulate", "deck.toml"]) == 0
+    assert main(["flutter", "deck.toml", "--method", "state-space"]) == 0
+    root = tmp_path / "indicial-output"
+    assert sorted(p.name for p in root.iterdir()) == ["flutter-deck", "simulate-deck"]
+    assert (root / "flutter-deck" / "flutter.json").is_file()
+    assert (root / "simulate-deck" / "response.json").is_file()
+    assert main(["simulate", "deck.toml"]) == 0
+    assert "writing to indicial-output/simulate-deck-2" in capsys.readouterr().err
+    assert (root / "simulate-deck-2" / "response.json").is_file()
+
+
+def test_default_folders_of_buffeting_and_fit_are_named_by_command_and_case():
+    """buffeting by the case file's stem or the shipped name (not the case's 'name'), fit
+    by its data file's stem."""
+    from indicial.cli._output import case_folder
+
+    assert case_folder("buffeting", "iabse-1.1a").as_posix() == "indicial-output/buffeting-iabse-1.1a"
+    assert case_folder("buffeting", "my/bridge.toml").as_posix() == "indicial-output/buffeting-bridge"
+    assert case_folder("fit", "data/deck.csv").as_posix() == "indicial-output/fit-deck"
 
 
 def test_earlier_result_is_kept(tmp_path, monkeypatch, capsys):
@@ -105,7 +132,7 @@ def test_earlier_result_is_kept(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "deck.toml").write_text(CASE)
     assert main(["simulate", "deck.toml"]) == 0
-    first = tmp_path / "indicial-output" / "deck"
+    first = tmp_path / "indicial-output" / "simulate-deck"
     edited = first / "response.json"
     edited.write_text("{}\n")
     edited.chmod(0o444)  # read-only, as the reproducer's flutter.json
@@ -113,7 +140,7 @@ def test_earlier_result_is_kept(tmp_path, monkeypatch, capsys):
     err = capsys.readouterr().err
     assert "holds an earlier result (kept; --force replaces it): writing to" in err
     assert edited.read_text() == "{}\n"
-    assert (tmp_path / "indicial-output" / "deck-2" / "response.json").is_file()
+    assert (tmp_path / "indicial-output" / "simulate-deck-2" / "response.json").is_file()
 
     assert main(["simulate", "deck.toml", "--out", str(first)]) == 2
     err = capsys.readouterr().err.strip()
@@ -154,7 +181,7 @@ def test_manifest_records_inputs_versions_time_and_files(tmp_path, monkeypatch, 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "deck.toml").write_text(CASE)
     assert main(["simulate", "deck.toml", "--U", "9"]) == 0
-    out = tmp_path / "indicial-output" / "deck"
+    out = tmp_path / "indicial-output" / "simulate-deck"
     m = json.loads((out / "manifest.json").read_text())
     assert m["command"] == "indicial simulate"
     assert m["inputs"]["options"]["U"] == 9.0

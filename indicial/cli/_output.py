@@ -32,10 +32,12 @@ def emit(args, data: dict, lines: list[str]) -> None:
 
 def add_output_options(parser: argparse.ArgumentParser, what: str) -> None:
     """``--out``, ``--force`` and ``--json`` of a command that writes ``what``."""
+    command = parser.prog.split()[-1]  # "indicial flutter" -> flutter
     parser.add_argument(
         "--out", default=None,
         help=f"folder for the {what} and a manifest.json (default: "
-             f"indicial-output/<case file name>, or <name>-2, ... beside an earlier result)",
+             f"indicial-output/{command}-<case file name>, or {command}-<name>-2, ... "
+             f"beside an earlier result)",
     )
     parser.add_argument("--force", action="store_true",
                         help="replace an earlier result in --out (default: keep it)")
@@ -72,14 +74,27 @@ def claim(args, names=(), default=None, command: str | None = None) -> Path:
     return out
 
 
-def case_folder(case) -> Path:
-    """``indicial-output/<case file's stem>`` (the case's name when it has no file).
+def case_folder(command: str, case) -> Path:
+    """``indicial-output/<command>-<case>``: the default folder of ``command`` on ``case``.
 
-    Named after the case *file*, not its ``name``: two files that share a name do not
-    share a folder.
+    ``case`` is the case file's stem (a shipped case's file is named after it), else the
+    case's name (a :class:`~indicial.cases.sections.Case` or a bridge case without a
+    file), or a path or name given as text. Named after the case *file*, not its
+    ``name``: two files that share a name do not share a folder; and after the command:
+    two commands on one case do not share one either.
+
+    Examples
+    --------
+    >>> from indicial.cli._output import case_folder
+    >>> case_folder("flutter", "cases/deck.toml").as_posix()
+    'indicial-output/flutter-deck'
     """
-    return Path("indicial-output") / (Path(case.path).stem if case.path is not None
-                                      else case.name)
+    if isinstance(case, (str, Path)):  # a file's stem; a shipped name as it is (iabse-1.1a)
+        path = Path(case)
+        stem = path.stem if path.suffix.lower() in (".toml", ".csv") else path.name
+    else:
+        stem = Path(case.path).stem if case.path is not None else case.name
+    return Path("indicial-output") / f"{command}-{stem}"
 
 
 def inputs(args, case=None, **extra) -> dict:

@@ -93,7 +93,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="time method: step [s] (default 1/(20 f_max))")
     parser.add_argument("--seed", type=int, default=1, help="time method: wind seed (default 1)")
     parser.add_argument("--out", type=Path, default=None,
-                        help="output folder (default indicial-output/buffeting-CASE)")
+                        help="output folder (default indicial-output/buffeting-<case file name>, "
+                             "or <name>-2, ... beside an earlier result)")
     parser.add_argument("--no-plot", action="store_true", help="do not draw the PSD figure")
     parser.add_argument("--force", action="store_true",
                         help="replace an earlier result in --out (default: keep it)")
@@ -117,7 +118,7 @@ def run(args) -> int:
     # the output folder is claimed before any work: an earlier result is kept unless
     # --force, as for every command (indicial._support.files.claim)
     nodes = _nodes(args, buf)
-    out = _output.claim(args, OUTPUTS, Path("indicial-output") / f"buffeting-{bc.name}",
+    out = _output.claim(args, OUTPUTS, _output.case_folder("buffeting", args.case),
                         "buffeting")
     results, psds = _run_all(args, buf, nodes)
     data = {"case": bc.name, "notes": list(bc.notes), "admittance": str(args.admittance or

@@ -102,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
     section_case = _options.read_case("fit", args.section) if args.section else None
     rho = args.rho or (section_case.rho if section_case else 1.25)
     names = (*OUTPUTS, *(f"model-groups-{_groups_label(g)}.toml" for g in candidates))
-    out = _output.claim(args, names, Path("indicial-output") / f"fit-{Path(args.data).stem}")
+    out = _output.claim(args, names, _output.case_folder("fit", args.data), "fit")
     batch = _files.Batch()
     fig, axes = figure_grid(4, 2, (9.0, 11.0))
     panels = axes.T.ravel()  # left column H1-H4, right column A1-A4 (paper Figs. 2-3)

@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
         check_flutter(args.n_grid, name="--n-grid")
     flutter_method(case, args.method)  # a case that cannot run fails before --out is made
     flutter_structure(case, args.damping, args.modes)
-    out = _output.claim(args, OUTPUTS, _output.case_folder(case), "flutter")
+    out = _output.claim(args, OUTPUTS, _output.case_folder("flutter", case), "flutter")
     t0 = time.perf_counter()
     results = flutter_case(case, args.method, args.U_max, args.n_grid, args.rho,
                            progress=lambda m: _output.progress("flutter", m),

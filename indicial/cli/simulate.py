@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     started = time.time()
     case, settings = _checked(args)
     rho = args.rho or case.rho
-    out = _output.claim(args, OUTPUTS, _output.case_folder(case), "simulate")
+    out = _output.claim(args, OUTPUTS, _output.case_folder("simulate", case), "simulate")
     r, elapsed = _simulate(case, settings, rho)
     modes = eigen_modes(case.section, case.model, settings["U"], rho)
     freqs = [f for f, _ in modes]
