@@ -481,6 +481,53 @@ def test_cli_buffeting_writes_rms_per_method_and_speed(tmp_path, capsys):
         assert named in capsys.readouterr().err
 
 
+def test_cli_buffeting_json_is_buffeting_json_on_stdout(tmp_path, capsys):
+    """Issue 21 item 18: --json prints buffeting.json (and nothing else) on stdout."""
+    import json
+
+    from indicial.cli.entry import main
+
+    out = tmp_path / "buf"
+    assert main(["buffeting", "iabse-1.1a", "--U", "15", "--method", "spectral", "--json",
+                 "--out", str(out), "--no-plot"]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out) == json.loads((out / "buffeting.json").read_text())
+    assert "U = 15 m/s  spectral" in captured.err  # the rows go to standard error
+    assert "the case's own load model" in captured.err
+    assert json.loads(captured.out)["self_excited"] == {"model": None, "worst_misfit": None}
+
+
+def test_cli_buffeting_rows_have_units_standard_error_and_the_fit_misfit(tmp_path, capsys):
+    """Issue 21 item 18: every number with its unit, the time method's RMS with its relative
+    standard error, and the fitted self-excited model's worst misfit as flutter says it."""
+    import json
+    import re
+
+    from indicial.cli.entry import main
+
+    out = tmp_path / "buf"
+    assert main(["buffeting", "iabse-1.1c", "--U", "15", "--method", "spectral,time",
+                 "--duration", "60", "--out", str(out), "--no-plot"]) == 0
+    captured = capsys.readouterr()
+    rows = [line for line in captured.out.splitlines() if line.startswith("U = ")]
+    assert len(rows) == 2
+    data = json.loads((out / "buffeting.json").read_text())
+    spectral, timed = data["results"]
+    for row, result in zip(rows, data["results"]):
+        for name, value in result["rms"].items():
+            unit = "rad" if name == "torsion" else "m"
+            assert f"{name} {value:.4g} {unit}" in row
+    se = timed["info"]["rms_standard_error"]
+    for name in timed["rms"]:
+        assert f"{timed['rms'][name]:.4g} {'rad' if name == 'torsion' else 'm'} +- " \
+               f"{100 * se[name]:.2g} %" in rows[1]
+    assert "+-" not in rows[0]
+    worst = data["self_excited"]["worst_misfit"]
+    assert worst is not None and 0 < worst
+    said = re.search(r"worst misfit ([0-9.]+) %", captured.err)
+    assert said and float(said.group(1)) == pytest.approx(100 * worst, abs=0.06)
+
+
 def test_cli_buffeting_spectral_with_the_derivatives_themselves(tmp_path):
     import json
 

@@ -4,19 +4,21 @@ For each wind speed and method (``--method spectral,covariance,time``) the RMS o
 response (``lateral``, ``vertical``, ``torsion`` on a section; ``vertical@X`` etc. on a
 bridge at the positions ``--nodes X ...``, default the case's ``[bridge.wind] nodes``,
 else midspan and quarter of the deck; IABSE 2a: the benchmark's midspan and quarter-span
-nodes) is
-printed and written to ``buffeting.json`` (``results[]`` with ``method``, ``U``,
-``rms`` in m or rad, and a ``units`` table), with the response PSDs as
-``buffeting-psd.png`` (log-log; for the time method the Welch estimate over the
-target, the spectral PSD). Turbulence parameters come from the case (the IABSE cases
-carry the benchmark's) and can be overridden (``--Iu --Iw --Lu --Lw --Cu --Cw``).
+nodes) is printed with its unit (m, rad; the time method's with its relative standard
+error) and written to ``buffeting.json`` (``results[]`` with ``method``, ``U``, ``rms``
+in m or rad, ``self_excited`` with the fitted load model's worst misfit, and a
+``units`` table), with the response PSDs as ``buffeting-psd.png`` (log-log; for the
+time method the Welch estimate over the target, the spectral PSD); ``--json`` prints
+``buffeting.json`` on standard output instead of the rows. Turbulence parameters come
+from the case (the IABSE cases carry the benchmark's) and can be overridden (``--Iu
+--Iw --Lu --Lw --Cu --Cw``). The self-excited forces' fit quality is said on standard
+error before the run, as ``indicial flutter`` says it.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 
 from . import _options, _output
 
@@ -92,12 +94,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dt", type=_positive, default=None,
                         help="time method: step [s] (default 1/(20 f_max))")
     parser.add_argument("--seed", type=int, default=1, help="time method: wind seed (default 1)")
-    parser.add_argument("--out", type=Path, default=None,
-                        help="output folder (default indicial-output/buffeting-<case file name>, "
-                             "or <name>-2, ... beside an earlier result)")
     parser.add_argument("--no-plot", action="store_true", help="do not draw the PSD figure")
-    parser.add_argument("--force", action="store_true",
-                        help="replace an earlier result in --out (default: keep it)")
+    _output.add_output_options(parser, "results (buffeting.json, buffeting-psd.png)")
 
 
 def run(args) -> int:
@@ -120,10 +118,13 @@ def run(args) -> int:
     nodes = _nodes(args, buf)
     out = _output.claim(args, OUTPUTS, _output.case_folder("buffeting", args.case),
                         "buffeting")
+    fit = self_excited(bc)
+    _output.progress("buffeting", fit["line"])  # as `indicial flutter` says its fit's misfit
     results, psds = _run_all(args, buf, nodes)
     data = {"case": bc.name, "notes": list(bc.notes), "admittance": str(args.admittance or
             "case default"), "turbulence": vars_of(buf.turbulence), "nodes": nodes,
             "spectral_aerodynamics": args.aerodynamics,
+            "self_excited": {k: v for k, v in fit.items() if k != "line"},
             "results": results, "units": UNITS, "seconds": time.time() - started}
     batch = _files.Batch()
     written = [batch.json(out / "buffeting.json", data)]
@@ -132,8 +133,35 @@ def run(args) -> int:
         if fig is not None:
             written.append(batch.figure(fig, out / "buffeting-psd.png", dpi=120))
     _output.finish(batch, out, "buffeting", _output.inputs(args, case_name=bc.name), started)
-    print(f"wrote {', '.join(str(f) for f in written)}, {out / _files.MANIFEST}")
+    _output.emit(args, data, [f"wrote {', '.join(str(f) for f in written)}, "
+                              f"{out / _files.MANIFEST}"])
     return 0
+
+
+def self_excited(bc) -> dict:
+    """What the self-excited forces are and how well they fit, from the case's notes.
+
+    Returns ``{"model": ..., "worst_misfit": ..., "line": ...}``: the note of
+    :func:`~indicial.cases.buffeting.read_buffeting_case` on its fitted model (``None``
+    when the case has its own load model), the fit's worst relative misfit of a flutter
+    derivative (from the fit's repr in that note; ``None`` if it states none) and the
+    line printed.
+    """
+    import re
+
+    note = next((n for n in bc.notes if n.startswith("Self-excited forces")), None)
+    if note is None:
+        model = bc.buffeting.model
+        name = getattr(model, "name", "") or type(model).__name__
+        return {"model": None, "worst_misfit": None,
+                "line": f"self-excited forces: the case's own load model ({name}), not a fit"}
+    found = re.search(r"worst relative misfit\s*=\s*([-+0-9.eE]+)", note)
+    worst = float(found.group(1)) if found else None
+    text = note[0].lower() + note[1:].rstrip(".")
+    if worst is None:
+        return {"model": note, "worst_misfit": None, "line": text}
+    return {"model": note, "worst_misfit": worst,
+            "line": f"{text}; worst misfit {100 * worst:.1f} % of a flutter derivative's RMS"}
 
 
 def _nodes(args, buf):
@@ -159,7 +187,9 @@ UNITS = {"U": "m/s", "rms": {"lateral": "m", "vertical": "m", "torsion": "rad"},
          "seconds": "s", "duration": "s", "dt": "s",
          "filter_error": "relative PSD error of the shaping filters over the band",
          "coherence_error": "relative error of the modal load matrix in the rational coherence model",
-         "rms_standard_error": "relative standard error of the RMS (record length)"}
+         "rms_standard_error": "relative standard error of the RMS (record length)",
+         "worst_misfit": "RMS misfit of the fitted load model's worst flutter derivative over "
+                         "that derivative's RMS"}
 
 #: the run's diagnostics kept in buffeting.json
 _INFO = ("filter_error", "coherence_error", "n_states", "rms_standard_error", "duration", "dt",
@@ -188,9 +218,29 @@ def _run_all(args, buf, nodes) -> tuple[list, list]:
             results.append({"method": method, "U": U, "rms": rms, "seconds": seconds,
                             "info": info})
             psds.append(res)
-            cells = "  ".join(f"{k} {v:.4g}" for k, v in rms.items())
-            print(f"U = {U:g} m/s  {method:<10s}  {cells}", flush=True)
+            line = _row_line(U, method, rms, info.get("rms_standard_error"))
+            if args.json:  # standard output holds the JSON document alone
+                _output.progress("buffeting", line)
+            else:
+                print(line, flush=True)
     return results, psds
+
+
+def _unit(name: str) -> str:
+    """The unit of a response named ``torsion`` or ``vertical@-400``: rad or m."""
+    return UNITS["rms"].get(name.split("@", 1)[0], "m")
+
+
+def _row_line(U, method, rms, standard_error=None) -> str:
+    """One printed row: the RMS of each response with its unit (and, for the time method,
+    its relative standard error)."""
+    cells = []
+    for k, v in rms.items():
+        cell = f"{k} {v:.4g} {_unit(k)}"
+        if standard_error and standard_error.get(k) is not None:
+            cell += f" +- {100 * standard_error[k]:.2g} %"
+        cells.append(cell)
+    return f"U = {U:g} m/s  {method:<10s}  RMS  " + "  ".join(cells)
 
 
 def vars_of(turb) -> dict:
