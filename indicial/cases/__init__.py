@@ -7,6 +7,7 @@
 * :mod:`~indicial.cases.buffeting`: a buffeting model from a bridge case;
 * :mod:`~indicial.cases.derivative_csv`: the flutter-derivative CSV format;
 * :mod:`~indicial.cases.presets`: the paper's sections and models (Tables 1-9);
+* :mod:`~indicial.cases.catalogue`: the shipped cases listed, and the files of a case;
 * ``shipped/``: the case files that come with the package, each with its source.
 """
 
@@ -36,6 +37,10 @@ _NAMES = {
     "shipped_bridge_cases": "bridges",
     "BuffetingCase": "buffeting",
     "read_buffeting_case": "buffeting",
+    "case_files": "catalogue",
+    "case_summaries": "catalogue",
+    "case_summary": "catalogue",
+    "published_text": "catalogue",
     "read_flutter_derivatives": "derivative_csv",
     "write_flutter_derivatives": "derivative_csv",
 }

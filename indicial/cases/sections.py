@@ -40,6 +40,11 @@ file, the key, the value and what would be valid, in one line. The layout::
     dt = 0.001
     x0 = { y = 0.005, alpha = 0.01 }
 
+    [published]                     # optional: results of the source, for comparison
+    flutter_speed = 15.35           # [m/s]
+    flutter_frequency = 7.32        # [Hz]
+    reference = "Table 4 (c)"       # where they are printed
+
 Theodorsen's flat plate in the time domain (:func:`indicial.thin_airfoil`: Wagner's
 function and the added-mass terms, about the section's elastic axis ``a``) is::
 
@@ -83,7 +88,14 @@ SECTION_KEYS = {
 INDICIAL_FUNCTIONS = ("lift_heave", "lift_torsion", "moment_heave", "moment_torsion")
 MODEL_TYPES = ("indicial", "general", "thin_airfoil")
 TOP_KEYS = ("name", "description", "rho", "section", "model", "derivatives", "flutter",
-            "simulate")
+            "simulate", "published")
+#: Keys of ``[published]`` (and of a bridge's ``[bridge.published]``) with a unit; any
+#: other key holds a number, a string or an array of numbers.
+PUBLISHED_KEYS = {
+    "flutter_speed": "flutter onset [m/s]",
+    "flutter_frequency": "flutter frequency [Hz]",
+    "reference": "where the values are printed (a table, a page)",
+}
 FLUTTER_KEYS = {
     "U_max": "upper end of the search [m/s], > 0",
     "U_min": "lower end of the p-k search [m/s], > 0",
@@ -126,6 +138,9 @@ class Case:
         the file has ``[derivatives]``.
     flutter, simulate : dict
         Options of the ``[flutter]`` and ``[simulate]`` tables, checked.
+    published : dict
+        The source's published results (``[published]``; a bridge's
+        ``[bridge.published]``), e.g. ``flutter_speed`` [m/s]; empty if none.
     bridge : BridgeCase or None
         For a bridge case file (a ``[bridge]`` table, :mod:`indicial.cases.bridges`): the
         case as read, whose structure is ``section`` (a ``Section``, ``Section3`` or
@@ -143,6 +158,7 @@ class Case:
     flutter: dict = field(default_factory=dict)
     simulate: dict = field(default_factory=dict)
     bridge: Any = None
+    published: dict = field(default_factory=dict)
 
 
 def _where(path) -> str:
@@ -409,6 +425,24 @@ class _Reader:
         except (ValueError, OSError) as err:
             self.fail(f"key 'derivatives.file' = {file!r} could not be read: {err}")
 
+    def published(self, data: dict) -> dict:
+        """The ``[published]`` table: numbers (> 0 for the onset's speed and frequency),
+        strings, or arrays of numbers."""
+        table = self.table(data, "published", False, "published results") or {}
+        out = {}
+        for k, value in table.items():
+            if k in ("flutter_speed", "flutter_frequency"):
+                out[k] = self.positive(table, "published", k, PUBLISHED_KEYS[k])
+            elif isinstance(value, str):
+                out[k] = value
+            elif isinstance(value, list) and all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+                out[k] = [float(v) for v in value]
+            else:
+                out[k] = self.number(table, "published", k, "a published value: a number, a "
+                                     "string or an array of numbers")
+        return out
+
     def options(self, data: dict, key: str, valid: dict) -> dict:
         table = self.table(data, key, False, "options") or {}
         self.unknown(table, key, valid)
@@ -530,6 +564,7 @@ def parse_case(text: str, path=None) -> Case:
         derivatives=None if derivatives is None else reader.derivatives(derivatives),
         flutter=reader.options(data, "flutter", FLUTTER_KEYS),
         simulate=reader.options(data, "simulate", SIMULATE_KEYS),
+        published=reader.published(data),
     )
 
 
@@ -541,7 +576,7 @@ def _bridge_case(text: str, path) -> Case:
     return Case(
         path=Path(path) if path is not None else None, name=bc.name,
         description=bc.description, rho=bc.rho, section=bc.structure, model=bc.load_model,
-        derivatives=bc.aerodynamics, bridge=bc,
+        derivatives=bc.aerodynamics, bridge=bc, published=dict(bc.published),
     )
 
 

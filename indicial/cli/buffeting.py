@@ -63,8 +63,8 @@ def _node(text: str) -> str:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("case", metavar="CASE",
-                        help="bridge case file (.toml) or a shipped one: iabse-1.1a, "
-                             "iabse-1.1c, iabse-2a")
+                        help="bridge case file (.toml) or a shipped one with wind: iabse-1.1a, "
+                             "iabse-1.1c, iabse-2a (all cases: 'indicial cases')")
     parser.add_argument("--U", nargs="+", type=_positive, required=True, metavar="U",
                         help="mean wind speeds [m/s]")
     parser.add_argument("--method", type=_methods, default=("spectral", "covariance"),

@@ -26,6 +26,7 @@ from .._support.errors import UserError
 
 #: subcommand -> (module, one-line help)
 COMMANDS = {
+    "cases": ("indicial.cli.cases", "list the shipped cases and their published results; show one, or copy it to start your own"),
     "reproduce": ("indicial.cli.reproduce", "reproduce the paper's Tables 4 and 10 (and figures)"),
     "flutter": ("indicial.cli.flutter", "flutter onset and damping/frequency against U for a case file"),
     "simulate": ("indicial.cli.simulate", "time history of a case at one wind speed, to CSV and a plot"),

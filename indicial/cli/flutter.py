@@ -24,8 +24,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     from ..workflows.flutter import FLUTTER_METHODS
 
     parser.add_argument("case", metavar="CASE",
-                        help="case file (.toml), or a shipped case: streamlined, bluff-1, "
-                             "bluff-2, streamlined-flat-plate, bluff-flat-plate")
+                        help="case file (.toml), or the name of a shipped case (list them "
+                             "with 'indicial cases')")
     parser.add_argument(
         "--method", choices=FLUTTER_METHODS, default=None,
         help="state-space eigenvalues of the indicial model, p-k with flutter derivatives "

@@ -37,8 +37,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     from ..workflows.simulate import SIMULATE_METHODS
 
     parser.add_argument("case", metavar="CASE",
-                        help="case file (.toml) with [section] and [model], or a shipped "
-                             "case: streamlined, bluff-1, bluff-2")
+                        help="case file (.toml) with [section] and [model], or the name of a "
+                             "shipped case (list them with 'indicial cases')")
     parser.add_argument("--U", type=_options.positive, default=None,
                         help="wind speed [m/s] (default: the case's [simulate] U)")
     parser.add_argument("--t-end", dest="t_end", type=_options.positive, default=None,

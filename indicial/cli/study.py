@@ -56,7 +56,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``indicial study``."""
     from ..workflows.studies import ANALYSES, FLUTTER_INPUTS
 
-    parser.add_argument("case", help="case file or shipped case name")
+    parser.add_argument("case", help="case file, or the name of a shipped case (list them with "
+                                         "'indicial cases')")
     flutter = "; ".join(f"{n}: {what}" for n, what in FLUTTER_INPUTS.items())
     parser.add_argument("--vary", type=_vary, action="append", default=[], metavar="NAME=V1,V2",
                         help=f"an input and its values; every combination is run. Inputs of "
