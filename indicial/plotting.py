@@ -21,6 +21,15 @@ import numpy as np
 
 #: Colours of the heave and torsion branches (matplotlib's default cycle).
 _BRANCH_COLOURS = {"heave": "C0", "torsion": "C3"}
+#: The onset's marker by method: p-k open and larger, so that a state-space onset at
+#: nearly the same point (a fitted model's) does not hide it, nor it the other.
+_ONSET_MARKERS = {
+    "state-space": {"marker": "o", "markersize": 6},
+    "p-k": {"marker": "D", "markersize": 10, "markerfacecolor": "none",
+            "markeredgewidth": 1.6},
+}
+#: The legend entry (and note) of non-oscillatory roots in a sweep.
+NON_OSCILLATORY = "non-oscillatory root (real): 0 Hz, damping +-100 %"
 _DERIVATIVE_NAMES = ("H1", "H2", "H3", "H4", "A1", "A2", "A3", "A4")
 
 
@@ -82,6 +91,7 @@ def plot_sweep(sweep, axes=None, *, label: str | None = None, linestyle: str = "
     ax_f, ax_d = _axes(axes, 2, 1, sharex=True, figsize=(6.0, 6.0))
     scale = 100.0 if damping_percent else 1.0
     many = len(sweep.branches) > 10  # a bridge: 20 distinct colours, not a repeated 10
+    U = np.asarray(sweep.U, dtype=float)
     for i, branch in enumerate(sweep.branches):
         name = f"{label}: {branch}" if label else branch
         colour = _BRANCH_COLOURS.get(branch, f"C{i}")
@@ -91,8 +101,12 @@ def plot_sweep(sweep, axes=None, *, label: str | None = None, linestyle: str = "
             colour = matplotlib.colormaps["tab20"](i % 20)
         style = {"color": colour, "linestyle": linestyle}
         style.update(kwargs)
-        ax_f.plot(sweep.U, sweep.frequency[i], label=name, **style)
-        ax_d.plot(sweep.U, scale * sweep.damping[i], label=name, **style)
+        f, d, real = _oscillatory(sweep.frequency[i], sweep.damping[i])
+        ax_f.plot(U, f, label=name, **style)
+        ax_d.plot(U, scale * d, label=name, **style)
+        if real.any():  # a root with no frequency: a mark of its own, not a line at 0 Hz
+            ax_f.plot(U[real], np.zeros(int(real.sum())), linestyle="none", marker="x",
+                      markersize=4, color=colour, alpha=0.6, label=_first(ax_f, NON_OSCILLATORY))
     ax_d.axhline(0.0, color="0.5", linewidth=0.8)
     ax_f.set_ylabel("frequency [Hz]")
     ax_d.set_ylabel("damping ratio [%]" if damping_percent else "damping ratio [-]")
@@ -102,6 +116,24 @@ def plot_sweep(sweep, axes=None, *, label: str | None = None, linestyle: str = "
     for ax in (ax_f, ax_d):
         ax.grid(True, alpha=0.3)
     return np.array([ax_f, ax_d], dtype=object)
+
+
+def _oscillatory(frequency, damping):
+    """A branch's frequency and damping with its non-oscillatory points (a real root:
+    0 Hz, damping ratio +-1) left out, and where they are."""
+    f = np.array(frequency, dtype=float)
+    d = np.array(damping, dtype=float)
+    real = np.isfinite(d) & (np.abs(d) >= 1.0 - 1e-9) & np.isfinite(f) & (f <= 1e-12 * np.nanmax(
+        np.abs(f), initial=1.0))
+    f[real] = np.nan
+    d[real] = np.nan
+    return f, d, real
+
+
+def _first(ax, label: str) -> str:
+    """``label`` for the first artist that carries it on ``ax``, else one the legend skips."""
+    taken = any(line.get_label() == label for line in ax.get_lines())
+    return "_nolegend_" if taken else label
 
 
 def plot_flutter(result, axes=None, *, label: str | None = None, linestyle: str = "-",
@@ -137,14 +169,51 @@ def plot_flutter(result, axes=None, *, label: str | None = None, linestyle: str 
     ax_f, ax_d = axes
     if result.found:
         colour = _BRANCH_COLOURS.get(result.branch, "k")
+        mark = {**_ONSET_MARKERS.get(result.method, _ONSET_MARKERS["state-space"]),
+                "color": colour, "linestyle": "none", "zorder": 5}
         for ax in axes:
             ax.axvline(result.U, color=colour, linestyle=":", linewidth=1.0)
-        ax_f.plot([result.U], [result.f], marker="o", color=colour, linestyle="none",
-                  label=f"{label}: onset {result.U:.2f} m/s, {result.f:.2f} Hz")
-        ax_d.plot([result.U], [0.0], marker="o", color=colour, linestyle="none")
+        ax_f.plot([result.U], [result.f], label=f"{label}: onset {result.U:.2f} m/s, "
+                                                f"{result.f:.2f} Hz", **mark)
+        ax_d.plot([result.U], [0.0], **mark)
         if legend:
             _legend(ax_f, len(result.sweep.branches) > 10)
     return axes
+
+
+def flutter_legend(ax, results) -> None:
+    """One legend for the flutter results drawn on ``ax`` (:func:`plot_flutter` with
+    ``legend=False``): every onset and the non-oscillatory mark; the branches of every
+    result, or, for a bridge's many branches, those of the first only (the line
+    styles tell the methods apart), beside the axes.
+
+    Parameters
+    ----------
+    ax : Axes
+        The frequency axes.
+    results : sequence of FlutterResult
+        The results drawn, in order.
+    """
+    from matplotlib.lines import Line2D
+
+    many = any(len(r.sweep.branches) > 10 for r in results)
+    handles, labels = ax.get_legend_handles_labels()
+    entries = [(h, t) for h, t in zip(handles, labels) if t != NON_OSCILLATORY]
+    if many and len(results) > 1:
+        first = f"{results[0].method}: "
+        entries = [(h, t[len(first):] if t.startswith(first) and ": onset " not in t else t)
+                   for h, t in entries if t.startswith(first) or ": onset " in t]
+    if NON_OSCILLATORY in labels:  # last, with a neutral mark (the branches' colours vary)
+        entries.append((Line2D([], [], linestyle="none", marker="x", color="0.3"),
+                        NON_OSCILLATORY))
+    if not entries:
+        return
+    handles, labels = [h for h, _ in entries], [t for _, t in entries]
+    if many:
+        ax.legend(handles, labels, fontsize="x-small", loc="upper left",
+                  bbox_to_anchor=(1.01, 1.0))
+    else:
+        ax.legend(handles, labels, fontsize="small")
 
 
 def _legend(ax, many: bool):

@@ -248,25 +248,52 @@ def vars_of(turb) -> dict:
     return {k: getattr(turb, k) for k in ("Iu", "Iw", "Lu", "Lw", "kind", "Cu", "Cw")}
 
 
+#: decades of PSD shown below the highest value on each axes (the tail at high
+#: frequency would otherwise stretch the axis over 14 decades)
+PSD_DECADES = 7
+
+
 def _plot(results, name):
-    """The response PSDs as a figure (no pyplot: the caller's backend is left alone)."""
+    """The response PSDs as a figure (no pyplot: the caller's backend is left alone):
+    one axes per response with its unit, one colour per wind speed, a line for the
+    spectral method and dots for the time method's Welch estimate."""
+    import numpy as np
     from matplotlib.figure import Figure
 
     with_psd = [r for r in results if r.psd is not None]
     if not with_psd:
         return None
     names = [k for k in with_psd[0].psd if not k.startswith("q:")]
-    fig = Figure(figsize=(7, 2.4 * len(names)))
-    axes = fig.subplots(len(names), 1, squeeze=False)
+    speeds = list(dict.fromkeys(r.U for r in with_psd))
+    colour = {U: f"C{k % 10}" for k, U in enumerate(speeds)}
+    fig = Figure(figsize=(7, 2.4 * len(names) + 0.4))
+    axes = fig.subplots(len(names), 1, squeeze=False, sharex=True)
+    f_shown = 0.0  # the highest frequency where a PSD is above its axes' floor
     for ax, nm in zip(axes[:, 0], names):
-        for r in with_psd:
-            ok = r.f > 0
-            style = "-" if r.method == "spectral" else "."
-            ax.loglog(r.f[ok], r.psd[nm][ok], style, ms=2, label=f"{r.method}, U = {r.U:g}")
-        ax.set_ylabel(f"{nm} PSD")
+        top = max((float(np.nanmax(r.psd[nm])) for r in with_psd), default=0.0)
+        for r in sorted(with_psd, key=lambda r: (speeds.index(r.U), r.method != "spectral")):
+            psd = np.asarray(r.psd[nm], dtype=float)
+            ok = (r.f > 0) & np.isfinite(psd) & (psd > 0)
+            if not ok.any():
+                continue
+            above = ok & (psd >= top * 10.0 ** -PSD_DECADES)
+            if above.any():
+                f_shown = max(f_shown, float(r.f[above].max()))
+            label = f"U = {r.U:g} m/s, {r.method}"
+            if r.method == "spectral":
+                ax.loglog(r.f[ok], psd[ok], "-", color=colour[r.U], label=label)
+            else:
+                ax.loglog(r.f[ok], psd[ok], ".", ms=2, color=colour[r.U], alpha=0.6,
+                          label=f"{label} (Welch)")
+        if top > 0:
+            ax.set_ylim(top * 10.0 ** -PSD_DECADES, top * 3.0)
+        ax.set_ylabel(f"{nm} PSD [{_unit(nm)}\u00b2/Hz]")
         ax.grid(True, which="both", alpha=0.3)
-    axes[-1, 0].set_xlabel("f [Hz]")
+    if f_shown > 0:
+        axes[-1, 0].set_xlim(right=1.5 * f_shown)
+    axes[-1, 0].set_xlabel("frequency f [Hz]")
     axes[0, 0].legend(fontsize=7)
-    axes[0, 0].set_title(f"{name}: one-sided response PSD [m^2/Hz, rad^2/Hz]")
+    axes[0, 0].set_title(f"{name}: one-sided response PSD (line: spectral; dots: time, "
+                         f"Welch)", fontsize="medium")
     fig.tight_layout()
     return fig

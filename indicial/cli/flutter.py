@@ -99,20 +99,26 @@ def run(args: argparse.Namespace) -> int:
 def _figures(case, results, st) -> tuple:
     """The figure of damping and frequency against U, and, for a bridge whose onset was
     found, that of the critical mode along the span (else ``None``)."""
-    from ..plotting import focus_damping, plot_flutter
+    import textwrap
+
+    from ..plotting import flutter_legend, focus_damping, plot_flutter
     from ..workflows.figures import figure_grid
 
     many = len(results[0].sweep.branches) > 10 if results else False
-    fig, axes = figure_grid(2, 1, (9.5, 7.0) if many else (6.5, 6.0), sharex=True)
+    size = (9.5, 7.0) if many else (6.5, 6.0)
+    fig, axes = figure_grid(2, 1, size, sharex=True)
     styles = ("-", "--")
-    for k, (r, style) in enumerate(zip(results, styles)):
-        # a bridge: one legend of the branches (the first method's); the styles say which
-        plot_flutter(r, axes[:, 0], linestyle=style, legend=not (many and k))
+    for r, style in zip(results, styles):
+        plot_flutter(r, axes[:, 0], linestyle=style, legend=False)
+    # one legend: every onset; a bridge's branches once (the styles say the method)
+    flutter_legend(axes[0, 0], results)
     focus_damping(axes[1, 0], results)
-    title = f"{case.name}: {case.description}" if case.description else case.name
+    title = _title(case, st)
     if many and len(results) == 2:
         title += f"\nsolid: {results[0].method}, dashed: {results[1].method}"
-    axes[0, 0].set_title(title, fontsize="small")
+    width = 110 if many else 92  # characters of fontsize "small" across the axes
+    axes[0, 0].set_title("\n".join(textwrap.fill(part, width) for part in title.split("\n")),
+                         fontsize="small")
     found = [r for r in results if r.found and r.mode is not None]
     if not (found and getattr(st, "n_nodes", 1) > 1):
         return fig, None
@@ -121,6 +127,21 @@ def _figures(case, results, st) -> tuple:
     fig_m, axes_m = figure_grid(2, 1, (7.0, 5.0), sharex=True)
     plot_mode_shape(st, found[0], axes_m[:, 0])
     return fig, fig_m
+
+
+def _title(case, st) -> str:
+    """The case and its description; for a subset of modes (``--modes``) the modes drawn
+    instead of the description, which tells of all of them ("12 dry modes")."""
+    from ..structure.modal import as_structure
+
+    head = case.name
+    all_branches = tuple(as_structure(case.section).branches)
+    drawn = tuple(as_structure(st).branches)
+    if len(drawn) < len(all_branches):
+        numbers = ",".join(str(all_branches.index(b) + 1) for b in drawn)
+        return (f"{head}: {', '.join(drawn)} only (--modes {numbers} of the case's "
+                f"{len(all_branches)})")
+    return f"{head}: {case.description}" if case.description else head
 
 
 def _sweep_csv(results) -> str:
