@@ -37,8 +37,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     from ..workflows.simulate import SIMULATE_METHODS
 
     parser.add_argument("case", metavar="CASE",
-                        help="case file (.toml) with [section] and [model], or a shipped "
-                             "case: streamlined, bluff-1, bluff-2")
+                        help="case file (.toml) with [section] and [model], or the name of a "
+                             "shipped case (list them with 'indicial cases')")
     parser.add_argument("--U", type=_options.positive, default=None,
                         help="wind speed [m/s] (default: the case's [simulate] U)")
     parser.add_argument("--t-end", dest="t_end", type=_options.positive, default=None,
@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     started = time.time()
     case, settings = _checked(args)
     rho = args.rho or case.rho
-    out = _output.claim(args, OUTPUTS, _output.case_folder(case), "simulate")
+    out = _output.claim(args, OUTPUTS, _output.case_folder("simulate", case), "simulate")
     r, elapsed = _simulate(case, settings, rho)
     modes = eigen_modes(case.section, case.model, settings["U"], rho)
     freqs = [f for f, _ in modes]
