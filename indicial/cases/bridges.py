@@ -233,6 +233,11 @@ def _resolve(name_or_path) -> Path:
     shipped = shipped_bridge_cases()
     if str(name_or_path) in shipped:
         return shipped[str(name_or_path)]
+    if path.is_dir():
+        inside = sorted(p.name for p in path.glob("*.toml"))
+        raise BridgeCaseError(
+            f"{str(name_or_path)!r} is a folder, not a case file: give the .toml file"
+            + (f" (in it: {', '.join(inside)})" if inside else " (it holds no .toml file)"))
     raise BridgeCaseError(
         f"bridge case {str(name_or_path)!r} not found (give a path to a .toml file, or the "
         f"name of a shipped bridge case: {', '.join(sorted(shipped))})")
@@ -277,7 +282,7 @@ def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,
     """
     path = _resolve(name_or_path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is not text
     except (OSError, UnicodeDecodeError) as err:
         _fail(str(path), f"cannot be read: {err}")
     return parse_bridge_case(text, path, pitch_inertia=pitch_inertia,

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..aero.static import StaticCoefficients
+from ..structure.modal import as_structure
 from ..wind.buffeting import Buffeting
 from ..wind.span import node_shapes
 from ..wind.turbulence import Turbulence
@@ -82,7 +83,7 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
     nodes = wind.pop("nodes", None)
     if nodes is not None:  # the positions as the file gives them, or an error naming it
         try:
-            node_shapes(case.structure, nodes)
+            node_shapes(as_structure(case.structure), nodes)  # a section has one strip
         except ValueError as err:
             raise ValueError(f"{case.path}: [bridge.wind] nodes = {nodes!r}: {err}") from None
     turb = _turbulence(case, wind, turbulence, notes)
@@ -99,8 +100,8 @@ def _bridge_table(case) -> dict:
     """The case file's ``[bridge]`` table (empty for a case without a file)."""
     if case.path is None:
         return {}
-    with open(case.path, "rb") as fh:
-        return tomllib.load(fh).get("bridge", {})
+    # utf-8-sig as read_bridge_case reads it: a byte-order mark is not text
+    return tomllib.loads(case.path.read_text(encoding="utf-8-sig")).get("bridge", {})
 
 
 def _static_coefficients(case, table: dict, notes: list) -> StaticCoefficients:

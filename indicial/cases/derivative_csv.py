@@ -95,6 +95,12 @@ def read_flutter_derivatives(path, *, interpolation: str = "pchip") -> FlutterDe
         text = path.read_text(encoding="utf-8-sig")
     except OSError as err:
         raise ValueError(f"cannot read flutter derivatives from {str(path)!r}: {err}") from None
+    except UnicodeDecodeError as err:
+        raise ValueError(
+            f"{path}: not a text file (byte {err.object[err.start]:#04x} at position "
+            f"{err.start} is not UTF-8): flutter derivatives are read from a CSV, "
+            f"'# source:' and '# convention:' header lines, then U_red and derivative "
+            f"columns") from None
     header, U_red, values = _parse(path, text)
     convention = header["convention"]
     source = header["source"]

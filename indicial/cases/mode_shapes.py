@@ -78,7 +78,7 @@ def read_mode_shapes(path, convention: str, *, modes=None):
     where = str(path)
     signs = _convention_signs(convention)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = Path(path).read_text(encoding="utf-8-sig")  # a byte-order mark is not text
     except (OSError, UnicodeDecodeError) as err:
         _fail(where, f"cannot be read: {err}")
     A = _numbers(where, text)

@@ -109,7 +109,7 @@ def _polimi_table(path_or_table, deck):
         path = Path(path_or_table)
         where = str(path)
         try:
-            text = path.read_text(encoding="utf-8")
+            text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is not text
         except (OSError, UnicodeDecodeError) as err:
             _fail(where, f"cannot be read: {err}")
         if path.suffix.lower() == ".json":
@@ -164,6 +164,8 @@ def _polimi_csv(where, text, deck):
         header.index("value")
     i_vs = next(i for i, h in enumerate(header) if h.lower().startswith("vstar"))
     i_v = next((i for i, h in enumerate(header) if h.lower().startswith("v=")), None)
+    if len(rows) < 2:
+        _fail(where, "has a header but no data rows (one row per deck, derivative and V*)")
     decks = sorted({r[i_deck] for r in rows[1:]})
     if deck is None:
         if len(decks) != 1:
@@ -179,8 +181,16 @@ def _polimi_csv(where, text, deck):
             vs, val = float(r[i_vs]), float(r[i_val])
         except (ValueError, IndexError):
             _fail(where, f"row {line}: Vstar and value must be numbers, got {r!r}")
-        if i_v is not None and abs(float(r[i_v]) - vs / (2 * math.pi)) > 1e-6 * max(1.0, vs):
-            _fail(where, f"row {line}: v = {r[i_v]} is not Vstar/(2 pi) = {vs / (2 * math.pi):.8g}")
+        if i_v is not None:
+            try:
+                v = float(r[i_v])
+            except (ValueError, IndexError):
+                _fail(where, f"row {line}: column {header[i_v]} must be a number "
+                             f"(Vstar/(2 pi) = {vs / (2 * math.pi):.8g}), got "
+                             f"{r[i_v] if i_v < len(r) else 'nothing'!r}")
+            if abs(v - vs / (2 * math.pi)) > 1e-6 * max(1.0, vs):
+                _fail(where, f"row {line}: v = {r[i_v]} is not Vstar/(2 pi) = "
+                             f"{vs / (2 * math.pi):.8g}")
         key = r[i_name].strip().lower().rstrip("*")
         _choice(where, "Polimi derivative", key, tuple(_POLIMI_TARGET))
         out.setdefault(key, ([], []))

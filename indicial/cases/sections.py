@@ -439,7 +439,7 @@ class _Reader:
 def _stated_convention(path: Path) -> str | None:
     """The ``# convention: ...`` header of a derivatives file, if it has one."""
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        lines = path.read_text(encoding="utf-8-sig").splitlines()
     except (OSError, UnicodeDecodeError):
         return None
     for line in lines:
@@ -583,6 +583,11 @@ def resolve(case) -> Path:
     shipped = shipped_cases()
     if str(case) in shipped:
         return shipped[str(case)]
+    if path.is_dir():
+        inside = sorted(p.name for p in path.glob("*.toml"))
+        raise CaseError(
+            f"{str(case)!r} is a folder, not a case file: give the .toml file"
+            + (f" (in it: {', '.join(inside)})" if inside else " (it holds no .toml file)"))
     raise CaseError(
         f"case file {str(case)!r} not found (give a path to a .toml file, or the name of a "
         f"shipped case: {', '.join(sorted(shipped))})"
@@ -616,7 +621,7 @@ def read_case(case) -> Case:
     """
     path = resolve(case)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is not text
     except (OSError, UnicodeDecodeError) as err:
         raise CaseError(f"{path}: cannot be read: {err}") from None
     return parse_case(text, path)

@@ -43,9 +43,9 @@ def count(text: str) -> int:
 
 
 def damping(text: str) -> float:
-    """A damping ratio in [0, 1)."""
-    value = positive(text) if text.strip() not in ("0", "0.0") else 0.0
-    if value >= 1.0:
+    """A damping ratio in [0, 1) (``0``, ``0.00`` and ``0e0`` alike are zero)."""
+    value = as_float(text, "a damping ratio in [0, 1) (0.3 % is 0.003)")
+    if not (math.isfinite(value) and 0.0 <= value < 1.0):
         raise argparse.ArgumentTypeError(
             f"must be a damping ratio in [0, 1) (0.3 % is 0.003), got {text!r}")
     return value

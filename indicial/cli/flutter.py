@@ -51,12 +51,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``indicial flutter``; returns the exit status."""
+    from .._support import checks as _checks
     from .._support import files as _files
     from .._support.memory import check_flutter
     from ..workflows.flutter import (RESULT_UNITS, flutter_case, flutter_method,
                                      flutter_structure, result_dict)
 
     started = time.time()
+    if args.damping is not None:  # the option by name; the library's own warning is the same
+        _checks.plausible_as("damping", "--damping", args.damping)
     case = _options.read_case("flutter", args.case, rho=args.rho)
     if args.n_grid is not None and args.n_grid < 3:
         raise ValueError(f"--n-grid must be an integer >= 3, got {args.n_grid}")

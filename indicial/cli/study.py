@@ -36,7 +36,7 @@ def _vary(text: str):
 
 
 def _sample(text: str):
-    from ..workflows.studies import DISTRIBUTIONS
+    from ..workflows.studies import DISTRIBUTIONS, check_distribution
 
     name, sep, spec = text.partition("=")
     kind, _, params = spec.partition(":")
@@ -49,7 +49,10 @@ def _sample(text: str):
         raise argparse.ArgumentTypeError(
             f"must be NAME=uniform:LO:HI, NAME=normal:MEAN:SD or NAME=lognormal:MEDIAN:SIGMA, "
             f"got {text!r}")
-    return name.strip(), (kind, *p)
+    try:
+        return name.strip(), (kind, *check_distribution(name.strip(), kind, p))
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -183,8 +183,8 @@ def fit_rational(derivatives, n_lags: int = 2, *, weights=None, decay_range=None
     Raises
     ------
     ValueError
-        On too few data points for the coefficients, a bad ``n_lags``, ``weights`` or
-        ``decay_range``.
+        On too few data points for the coefficients, data that are zero everywhere, a
+        bad ``n_lags``, ``weights`` or ``decay_range``.
 
     Examples
     --------
@@ -202,6 +202,11 @@ def fit_rational(derivatives, n_lags: int = 2, *, weights=None, decay_range=None
     max_nfev = _checks.integer("max_nfev", max_nfev, minimum=1)
     derivatives, weights, grid = _check_data(derivatives, weights, U_red_range)
     prob = _Problem(derivatives, weights, grid)
+    if not prob.entries:
+        raise ValueError(
+            f"derivatives: every flutter derivative is zero on U_red {grid.min():g}-"
+            f"{grid.max():g} ({derivatives.source or 'the table given'}): there is nothing "
+            f"to fit; give measured values (a lift or moment derivative at least)")
     n = grid.size
     if 2 * n <= 3 + n_lags:
         raise ValueError(

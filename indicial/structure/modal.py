@@ -297,6 +297,11 @@ class ModalStructure:
         zeta : float or array_like, shape (N,)
             One ratio for every coordinate, or one per coordinate [-], in ``[0, 1)``.
 
+        Warns
+        -----
+        PlausibilityWarning
+            For a ratio above 0.2 (a value in percent?), as :meth:`from_modes`.
+
         Raises
         ------
         ValueError
@@ -307,6 +312,7 @@ class ModalStructure:
         N = self.n_coordinates
         if np.ndim(zeta) == 0:
             zeta = np.full(N, _checks.in_range("damping", zeta, 0.0, 1.0, hi_open=True))
+            _checks.plausible_as("damping", "damping", zeta[0])
         else:
             zeta = _checks.finite_array("damping", zeta, ndim=1)
             if zeta.shape != (N,):
@@ -314,6 +320,7 @@ class ModalStructure:
                                  f"{zeta.size}")
             for j, z in enumerate(zeta):
                 _checks.in_range(f"damping[{j}]", z, 0.0, 1.0, hi_open=True)
+                _checks.plausible_as("damping", f"damping[{j}]", z)
         c = 2 * zeta * np.sqrt(np.diag(self.stiffness) * np.diag(self.mass))
         return dataclasses.replace(self, damping=np.diag(c))
 

@@ -191,4 +191,28 @@ def _p_k(case, st, rho, U_max, n_grid, say):
         fd, what = _model_derivatives(case, U_max, st), "the model's flutter derivatives"
     say(f"p-k iteration with {what}")
     U_data = fd.U_red_range[1] * st.B * _lowest_frequency(st)
+    if case.derivatives is not None:
+        _check_table_span(case, st, fd, U_data)
     return eigen_flutter(st, fd, rho, U_max=min(U_max, U_data), n_grid=max(n_grid // 2, 3))
+
+
+def _check_table_span(case, st, fd, U_data: float) -> None:
+    """A UserError, naming the case file, when no wind speed puts every branch inside the
+    derivatives' table (its U_red span is narrower than the spread of the frequencies)."""
+    from ..structure.modal import as_structure
+
+    f = np.abs(as_structure(st).still_air()[0].imag) / (2 * np.pi)
+    lo, hi = fd.U_red_range
+    U_lo = lo * st.B * float(f.max())
+    if U_data > U_lo:
+        return
+    bridge = case.bridge
+    pad = (", or extend it with pad = [lo, hi] in [bridge.aerodynamics] (the end values held)"
+           if bridge is not None and bridge.measured_range is not None else "")
+    raise UserError(
+        f"{case.path or case.name}: the flutter derivatives cover U_red {lo:g}-{hi:g} only; "
+        f"with still-air frequencies {f.min():.4g}-{f.max():.4g} Hz (B = {st.B:g} m) no wind "
+        f"speed puts every branch inside (U_red {lo:g} at the highest frequency is "
+        f"{U_lo:.4g} m/s, U_red {hi:g} at the lowest {U_data:.4g} m/s): give a table up to "
+        f"U_red {lo * f.max() / f.min():.3g} at least{pad}, or fewer modes (--modes)")
+

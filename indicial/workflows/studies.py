@@ -81,6 +81,39 @@ DISTRIBUTIONS = {
 }
 
 
+def check_distribution(name: str, kind: str, params) -> tuple[float, ...]:
+    """The parameters of one Monte Carlo input as floats, or a ValueError naming it.
+
+    ``uniform`` wants ``LO <= HI``, ``normal`` ``SD >= 0``, ``lognormal`` ``MEDIAN > 0``
+    and ``SIGMA >= 0``, all finite.
+    """
+    import math
+
+    if kind not in DISTRIBUTIONS:
+        raise ValueError(f"{name}: distribution must be one of "
+                         f"{', '.join(DISTRIBUTIONS)}, got {kind!r}")
+    count = DISTRIBUTIONS[kind][0]
+    if len(params) != count:
+        raise ValueError(f"{name}: {kind} takes {count} parameters, got {len(params)}")
+    try:
+        p = tuple(float(v) for v in params)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: the {kind} parameters must be numbers, got "
+                         f"{list(params)!r}") from None
+    spec = f"{name}={kind}:{':'.join(f'{v:g}' for v in p)}"
+    if not all(math.isfinite(v) for v in p):
+        raise ValueError(f"{spec}: the parameters must be finite numbers")
+    if kind == "uniform" and p[0] > p[1]:
+        raise ValueError(f"{spec}: uniform:LO:HI needs LO <= HI, got LO = {p[0]:g} > "
+                         f"HI = {p[1]:g} ({name}=uniform:{p[1]:g}:{p[0]:g}?)")
+    if kind == "normal" and p[1] < 0:
+        raise ValueError(f"{spec}: normal:MEAN:SD needs SD >= 0, got {p[1]:g}")
+    if kind == "lognormal" and (p[0] <= 0 or p[1] < 0):
+        raise ValueError(f"{spec}: lognormal:MEDIAN:SIGMA needs MEDIAN > 0 and SIGMA >= 0, "
+                         f"got {p[0]:g}, {p[1]:g}")
+    return p
+
+
 def monte_carlo(n: int, seed=None, **distributions) -> list[dict]:
     """``n`` random samples; each input ``name=("uniform", lo, hi)`` (or ``"normal"``,
     mean, sd; ``"lognormal"``, median, sigma), drawn independently with ``seed``."""
@@ -92,13 +125,8 @@ def monte_carlo(n: int, seed=None, **distributions) -> list[dict]:
     columns = {}
     for name, spec in distributions.items():
         kind, *params = spec
-        if kind not in DISTRIBUTIONS:
-            raise ValueError(f"{name}: distribution must be one of "
-                             f"{', '.join(DISTRIBUTIONS)}, got {kind!r}")
-        count, draw = DISTRIBUTIONS[kind]
-        if len(params) != count:
-            raise ValueError(f"{name}: {kind} takes {count} parameters, got {len(params)}")
-        columns[name] = draw(rng, *map(float, params), n)
+        params = check_distribution(name, kind, params)
+        columns[name] = DISTRIBUTIONS[kind][1](rng, *params, n)
     return [{name: float(col[i]) for name, col in columns.items()} for i in range(n)]
 
 
