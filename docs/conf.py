@@ -16,7 +16,9 @@ release = version = indicial.__version__
 extensions = ["sphinx.ext.autodoc", "sphinx.ext.mathjax", "numpydoc"]
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
-autodoc_default_options = {"members": True, "undoc-members": False}
+# ignore-module-all: a module's own names only (those it defines), so that a name a module
+# re-exports in its __all__ (cases.bridges' readers, ...) is documented once, where it lives
+autodoc_default_options = {"members": True, "undoc-members": False, "ignore-module-all": True}
 autodoc_member_order = "bysource"
 exclude_patterns = ["_build", "tutorials/*.py"]
 html_theme = "alabaster"

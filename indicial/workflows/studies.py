@@ -73,7 +73,7 @@ def grid(**values) -> list[dict]:
     return [dict(zip(names, combo)) for combo in itertools.product(*lists)]
 
 
-#: Monte Carlo distributions: name -> (number of parameters, sampler(rng, *p, size))
+#: Monte Carlo distributions: name -> (number of parameters, ``sampler(rng, *p, size)``)
 DISTRIBUTIONS = {
     "uniform": (2, lambda rng, lo, hi, size: rng.uniform(lo, hi, size)),
     "normal": (2, lambda rng, mean, sd, size: rng.normal(mean, sd, size)),
