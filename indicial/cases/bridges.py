@@ -97,7 +97,8 @@ class BridgeCase:
     damping : float or tuple of float
         Structural damping ratio(s) the structure was built with [-].
     source, licence : str
-        Where the data come from, and the licence notice they ship under.
+        Where the data come from, and the licence notice they ship under (``""`` where
+        the file does not say: both are optional in a user's own file).
     notes : tuple of str
         Every convention decision, one sentence each.
     load_model : LoadModel or None
@@ -248,6 +249,10 @@ def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,
                      damping: float | None = None, modes=None) -> BridgeCase:
     """Read a bridge case file (TOML with a top-level ``[bridge]`` table).
 
+    Every key, with its type, unit and default, and the mode-shape and Polimi CSV files
+    are described in the user guide's reference of bridge case files
+    (``docs/bridge-cases.rst``).
+
     Parameters
     ----------
     name_or_path : str or Path
@@ -379,8 +384,9 @@ def _header(k: _Keys, b: dict, path: Path, damping) -> dict:
             _fail("damping", f"must be a number in [0, 1), got {damping!r}")
         zeta = float(damping)
     B = k.number(b, "bridge", "B", positive=True)
-    source = k.string(b, "bridge", "source")
-    licence = k.string(b, "bridge", "licence")
+    # optional in a user's own file; every shipped case has both (tests/test_bridge_reference.py)
+    source = k.string(b, "bridge", "source", default="")
+    licence = k.string(b, "bridge", "licence", default="")
     description = k.string(b, "bridge", "description", default="")
     notes = b.get("notes", [])
     if not isinstance(notes, list) or not all(isinstance(n, str) for n in notes):
