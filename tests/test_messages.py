@@ -97,7 +97,9 @@ def test_damping_of_0_3_warns_in_the_library_and_on_the_command_line(tmp_path, c
                          "--out", tmp_path / "o")
     assert code == 0
     lines = [ln for ln in err.splitlines() if "warning" in ln]
-    assert len(lines) == 1 and lines[0].startswith("indicial flutter: warning: --damping = 0.3")
+    assert len(lines) == 1 and lines[0].startswith(
+        "indicial flutter: warning: --damping = 0.3 is outside the plausible range 0-0.2; "
+        "a damping ratio is a fraction"), lines
 
 
 @pytest.mark.parametrize("spec, expected", [

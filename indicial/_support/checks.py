@@ -84,6 +84,7 @@ def plausible(name: str, value: float, lo: float, hi: float, hint: str = "", *,
     """
     if lo <= value <= hi:
         return True
+    unit = "" if unit == "-" else unit  # a ratio: "0.3", not "0.3 -"
     shown = f"{value:g}" + (f" {unit}" if unit else "")
     span = f"{lo:g}-{hi:g}" + (f" {unit}" if unit else "")
     message = f"{name} = {shown} is outside the plausible range {span}"
