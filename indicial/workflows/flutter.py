@@ -155,6 +155,8 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
     n_from = "--n-grid" if n_grid else f"{where}: flutter.n_grid"
     n_grid = n_grid or case.flutter.get("n_grid") or (100 if case.bridge else 200)
     check_flutter(n_grid, name=n_from)
+    if method in ("p-k", "both") and case.derivatives is not None:
+        _check_table_span(case, st, case.derivatives)  # before any analysis runs
     say = progress or (lambda message: None)
     results = []
     if method in ("state-space", "both"):
@@ -191,19 +193,17 @@ def _p_k(case, st, rho, U_max, n_grid, say):
         fd, what = _model_derivatives(case, U_max, st), "the model's flutter derivatives"
     say(f"p-k iteration with {what}")
     U_data = fd.U_red_range[1] * st.B * _lowest_frequency(st)
-    if case.derivatives is not None:
-        _check_table_span(case, st, fd, U_data)
     return eigen_flutter(st, fd, rho, U_max=min(U_max, U_data), n_grid=max(n_grid // 2, 3))
 
 
-def _check_table_span(case, st, fd, U_data: float) -> None:
+def _check_table_span(case, st, fd) -> None:
     """A UserError, naming the case file, when no wind speed puts every branch inside the
     derivatives' table (its U_red span is narrower than the spread of the frequencies)."""
     from ..structure.modal import as_structure
 
     f = np.abs(as_structure(st).still_air()[0].imag) / (2 * np.pi)
     lo, hi = fd.U_red_range
-    U_lo = lo * st.B * float(f.max())
+    U_lo, U_data = lo * st.B * float(f.max()), hi * st.B * float(f.min())
     if U_data > U_lo:
         return
     bridge = case.bridge
