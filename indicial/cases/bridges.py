@@ -97,7 +97,8 @@ class BridgeCase:
     damping : float or tuple of float
         Structural damping ratio(s) the structure was built with [-].
     source, licence : str
-        Where the data come from, and the licence notice they ship under.
+        Where the data come from, and the licence notice they ship under (``""`` where
+        the file does not say: both are optional in a user's own file).
     notes : tuple of str
         Every convention decision, one sentence each.
     load_model : LoadModel or None
@@ -233,6 +234,11 @@ def _resolve(name_or_path) -> Path:
     shipped = shipped_bridge_cases()
     if str(name_or_path) in shipped:
         return shipped[str(name_or_path)]
+    if path.is_dir():
+        inside = sorted(p.name for p in path.glob("*.toml"))
+        raise BridgeCaseError(
+            f"{str(name_or_path)!r} is a folder, not a case file: give the .toml file"
+            + (f" (in it: {', '.join(inside)})" if inside else " (it holds no .toml file)"))
     raise BridgeCaseError(
         f"bridge case {str(name_or_path)!r} not found (give a path to a .toml file, or the "
         f"name of a shipped bridge case: {', '.join(sorted(shipped))})")
@@ -242,6 +248,10 @@ def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,
                      mode_convention: str | None = None, theta: str | None = None,
                      damping: float | None = None, modes=None) -> BridgeCase:
     """Read a bridge case file (TOML with a top-level ``[bridge]`` table).
+
+    Every key, with its type, unit and default, and the mode-shape and Polimi CSV files
+    are described in the user guide's reference of bridge case files
+    (``docs/bridge-cases.rst``).
 
     Parameters
     ----------
@@ -277,7 +287,7 @@ def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,
     """
     path = _resolve(name_or_path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is not text
     except (OSError, UnicodeDecodeError) as err:
         _fail(str(path), f"cannot be read: {err}")
     return parse_bridge_case(text, path, pitch_inertia=pitch_inertia,
@@ -374,8 +384,9 @@ def _header(k: _Keys, b: dict, path: Path, damping) -> dict:
             _fail("damping", f"must be a number in [0, 1), got {damping!r}")
         zeta = float(damping)
     B = k.number(b, "bridge", "B", positive=True)
-    source = k.string(b, "bridge", "source")
-    licence = k.string(b, "bridge", "licence")
+    # optional in a user's own file; every shipped case has both (tests/test_bridge_reference.py)
+    source = k.string(b, "bridge", "source", default="")
+    licence = k.string(b, "bridge", "licence", default="")
     description = k.string(b, "bridge", "description", default="")
     notes = b.get("notes", [])
     if not isinstance(notes, list) or not all(isinstance(n, str) for n in notes):
