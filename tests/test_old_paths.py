@@ -16,6 +16,7 @@ def test_an_old_module_path_imports_the_new_module_with_a_warning(old, new):
     with pytest.warns(DeprecationWarning, match=rf"{old} has moved to {new}"):
         module = importlib.import_module(old)
     assert module is importlib.import_module(new)
+    assert module.__spec__.name == new  # its relative imports still work, unwarned
 
 
 def test_the_old_readme_snippet_still_runs():

@@ -20,6 +20,7 @@ class _Alias(importlib.abc.MetaPathFinder, importlib.abc.Loader):
 
     def __init__(self, moved: dict[str, str]):
         self.moved = moved
+        self._specs = {}
 
     def find_spec(self, fullname, path=None, target=None):
         if fullname in self.moved:
@@ -30,10 +31,15 @@ class _Alias(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         new = self.moved[spec.name]
         warnings.warn(f"{spec.name} has moved to {new}; import it from there (the old path "
                       f"will be removed in a later version)", DeprecationWarning, stacklevel=2)
-        return importlib.import_module(new)
+        module = importlib.import_module(new)
+        self._specs[spec.name] = module.__spec__
+        return module
 
     def exec_module(self, module):
-        """Nothing to run: the module was loaded at its new place."""
+        """Nothing to run: the module was loaded at its new place. The import system has
+        just set its ``__spec__`` to the old name's; it gets its own back, or its relative
+        imports would see ``__package__ != __spec__.parent``."""
+        module.__spec__ = self._specs.pop(module.__spec__.name)
 
 
 def install(moved: dict[str, str]) -> None:
