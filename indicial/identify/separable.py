@@ -234,10 +234,10 @@ class _Projection:
         if D.shape[1] == 0:
             return np.zeros((r.size, 0))
         U, S, Vt = svd
-        nf = self.fixed.shape[1]
+        g = D.shape[1]  # the varying columns are the last g (of those solved for)
         proj = D - U @ (U.T @ D)  # P_perp d_j
-        pinvT = U @ (Vt[:, nf:] / S[:, None])  # (A^+)^T e_j of the varying columns
-        return -proj * c[nf:] - pinvT * (D.T @ r)
+        pinvT = U @ (Vt[:, -g:] / S[:, None])  # (A^+)^T e_j of the varying columns
+        return -proj * c[-g:] - pinvT * (D.T @ r)
 
     def screen(self, grid, keep):
         """The ``keep`` best combinations of decay rates from ``grid`` (log b),
@@ -286,11 +286,13 @@ def _grid(seed: int, log_lo: float, log_hi: float, grid_range) -> np.ndarray:
 
 
 class _Joint:
-    """The two forces' projected residuals side by side, searched together over
-    ``theta = [theta_lift, theta_moment]``, with neighbouring decay rates of one
-    function kept ``theta[j + 1] - theta[j] >= _GAP`` apart by a one-sided quadratic
-    penalty (a cancelling pair ``b_1 ~ b_2, a_1 ~ -a_2`` is the derivative of one
-    exponential, not two groups). ``count`` counts residuals and Jacobians."""
+    """Several problems' projected residuals side by side (the two forces of the paper's
+    model, or one entry of the load matrix), searched together over ``theta``, their
+    decay rates one after the other, with neighbouring decay rates of one function
+    kept ``theta[j + 1] - theta[j] >= _GAP`` apart by a one-sided quadratic penalty (a
+    cancelling pair ``b_1 ~ b_2, a_1 ~ -a_2`` is the derivative of one exponential,
+    not two groups). ``owners`` names the function of each rate, so that rates of two
+    functions are never paired. ``count`` counts residuals and Jacobians."""
 
     def __init__(self, problems, owners):
         self.problems = problems
@@ -300,7 +302,8 @@ class _Joint:
         self.count = 0
 
     def split(self, theta):
-        return theta[:self.sizes[0]], theta[self.sizes[0]:]
+        """``theta`` cut into the problems' parts (a list, one array per problem)."""
+        return np.split(np.asarray(theta, dtype=float), np.cumsum(self.sizes)[:-1])
 
     def gap(self, theta):
         d = theta[self.pairs[:, 1]] - theta[self.pairs[:, 0]]
@@ -308,30 +311,30 @@ class _Joint:
 
     def residuals(self, theta):
         self.count += 1
-        a, b = self.split(theta)
-        return np.concatenate([self.problems[0].residuals(a), self.problems[1].residuals(b),
-                               self.gap(theta)[0]])
+        parts = [p.residuals(t) for p, t in zip(self.problems, self.split(theta))]
+        return np.concatenate(parts + [self.gap(theta)[0]])
 
     def jacobian(self, theta):
         self.count += 1
-        a, b = self.split(theta)
-        Ja, Jb = self.problems[0].jacobian(a), self.problems[1].jacobian(b)
-        na, nb = Ja.shape[0], Jb.shape[0]
+        blocks = [p.jacobian(t) for p, t in zip(self.problems, self.split(theta))]
+        rows = np.cumsum([0] + [b.shape[0] for b in blocks])
+        cols = np.cumsum([0] + self.sizes)
         pairs = self.pairs
-        J = np.zeros((na + nb + len(pairs), theta.size))
-        J[:na, :self.sizes[0]] = Ja
-        J[na:na + nb, self.sizes[0]:] = Jb
+        J = np.zeros((rows[-1] + len(pairs), theta.size))
+        for k, b in enumerate(blocks):  # block diagonal: each problem has its own rates
+            J[rows[k]:rows[k + 1], cols[k]:cols[k + 1]] = b
         active = self.gap(theta)[1] < _GAP
-        rows = na + nb + np.flatnonzero(active)
-        J[rows, pairs[active, 1]] = -_GAP_WEIGHT
-        J[rows, pairs[active, 0]] = _GAP_WEIGHT
+        at = rows[-1] + np.flatnonzero(active)
+        J[at, pairs[active, 1]] = -_GAP_WEIGHT
+        J[at, pairs[active, 0]] = _GAP_WEIGHT
         return J
 
 
 def _search(problems, owners, grid, *, n_starts, log_lo, log_hi, max_nfev, tol):
-    """Screen each force on ``grid``, then search both together from the ``n_starts``
-    best combinations (:class:`_Joint`). ``(results by increasing cost, number of
-    combinations screened, the joint problem)``."""
+    """Screen each problem on ``grid``, then search them together from the ``n_starts``
+    best combinations (:class:`_Joint`; the ``s``-th start takes each problem's
+    ``s``-th best, or its last). ``(results by increasing cost, number of combinations
+    screened, the joint problem)``."""
     screened, tried = [], 0
     for p in problems:
         best, count = p.screen(grid, n_starts)
@@ -341,9 +344,8 @@ def _search(problems, owners, grid, *, n_starts, log_lo, log_hi, max_nfev, tol):
     p_theta = sum(joint.sizes)
     lo, hi = np.full(p_theta, log_lo), np.full(p_theta, log_hi)
     results = []
-    for s in range(max(len(screened[0]), len(screened[1]))):
-        theta0 = np.concatenate([screened[0][min(s, len(screened[0]) - 1)],
-                                 screened[1][min(s, len(screened[1]) - 1)]])
+    for s in range(max(len(best) for best in screened)):
+        theta0 = np.concatenate([best[min(s, len(best) - 1)] for best in screened])
         theta0 = np.clip(theta0, lo, hi)
         r0 = joint.residuals(theta0)
         if p_theta == 0:
