@@ -9,7 +9,8 @@ Modules: ``result`` (:class:`FitResult`), ``separable`` (the separable least squ
 the fits share), ``paper`` (:func:`fit_indicial`), ``general`` (:func:`fit_general`,
 :func:`fit_load_model`), ``guarantees`` (the onset checked against p-k on the data),
 ``sensitivity`` (:func:`onset_sensitivity`, :func:`flutter_weights`), ``selection``
-(:func:`compare_groups`), ``rational`` (:func:`fit_rational`).
+(:func:`compare_groups`), ``rational`` (:func:`fit_rational`), ``entries`` (:func:`fit_entries`: the
+rational form with each entry's own decay rates).
 """
 
 from .._support.lazy import exports
@@ -27,6 +28,8 @@ _NAMES = {
     "compare_groups": "selection",
     "RationalFit": "rational",
     "fit_rational": "rational",
+    "EntryFit": "entries",
+    "fit_entries": "entries",
 }
 
 __all__ = sorted(_NAMES)

@@ -297,10 +297,18 @@ def _rational_misfit(prob: _Problem, model: LoadModel, grid) -> tuple[dict, dict
 
 
 def _build(prob: _Problem, coefs, b) -> LoadModel:
+    return _load_model([(force, c, x, b) for (force, c, *_), x in zip(prob.entries, coefs)],
+                       "rational fit")
+
+
+def _load_model(entries, name: str) -> LoadModel:
+    """The :class:`LoadModel` of fitted entries ``(force, motion c, coefficients x,
+    decay rates b)``, ``x`` the coefficients of :func:`_basis`'s columns (constant,
+    ik, [(ik)^2], one per rate)."""
     direct = np.zeros((3, 4))
     rate = np.zeros((3, 4))
     terms = []
-    for (force, c, *_), x in zip(prob.entries, coefs):
+    for force, c, x, b in entries:
         h = _FORCE_ROW[force]
         inp = _INPUT_OF[c]
         j = _INPUT_COL[inp]
@@ -316,4 +324,4 @@ def _build(prob: _Problem, coefs, b) -> LoadModel:
             fn = IndicialFunction(tuple((-float(d), float(bj)) for d, bj in zip(lags, b)),
                                   a0=0.0)
             terms.append(LoadTerm(force, inp, 1.0, fn))
-    return LoadModel(tuple(terms), direct=direct, rate=rate, name="rational fit")
+    return LoadModel(tuple(terms), direct=direct, rate=rate, name=name)
