@@ -50,13 +50,18 @@ class _PK:
 
     def aero(self, U, omega):
         """Aerodynamic stiffness and damping (N x N) at U and omega, or (None, U_red)."""
-        B = self.st.B
-        Kr = omega * B / U
+        Kr = omega * self.st.B / U
         U_red = 2 * np.pi / Kr
         if not self.extrapolate and not (self.lo <= U_red <= self.hi):
             return None, None, U_red
-        (H1, H2, H3, H4, A1, A2, A3, A4, H5, H6, A5, A6,
-         P1, P2, P3, P4, P5, P6) = self.fd.values_all(U_red, extrapolate=True)
+        Kae, Cae = self.aero_of(self.fd.values_all(U_red, extrapolate=True), omega)
+        return Kae, Cae, U_red
+
+    def aero_of(self, X, omega):
+        """Aerodynamic stiffness and damping (N x N) at ``omega`` for the 18 derivative
+        values ``X`` (ALL_NAMES' order): linear in ``X``."""
+        B = self.st.B
+        (H1, H2, H3, H4, A1, A2, A3, A4, H5, H6, A5, A6, P1, P2, P3, P4, P5, P6) = X
         # per unit length on (p, y, alpha): forces (D, L down, M), Scanlan & Tomko
         K3 = np.array([[P4, P6, B * P3], [H6, H4, B * H3], [B * A6, B * A4, B * B * A3]])
         C3 = np.array([[P1, P5, B * P2], [H5, H1, B * H2], [B * A5, B * A1, B * B * A2]])
@@ -66,18 +71,25 @@ class _PK:
         for c1, c2 in self.used:
             Kae += K3[c1, c2] * self.G[c1, c2]
             Cae += C3[c1, c2] * self.G[c1, c2]
-        return hr * omega * omega * Kae, hr * omega * Cae, U_red
+        return hr * omega * omega * Kae, hr * omega * Cae
 
     def matrix(self, U, omega):
         Kae, Cae, U_red = self.aero(U, omega)
         if Kae is None:
             return None, U_red
+        return self._state(Kae, Cae), U_red
+
+    def matrix_of(self, X, omega):
+        """The p-k state matrix at ``omega`` for the derivative values ``X``."""
+        return self._state(*self.aero_of(X, omega))
+
+    def _state(self, Kae, Cae):
         N, Minv = self.N, self.Minv
         A = np.zeros((2 * N, 2 * N))
         A[:N, N:] = np.eye(N)
         A[N:, :N] = -Minv @ (self.K - Kae)
         A[N:, N:] = -Minv @ (self.C - Cae)
-        return A, U_red
+        return A
 
     def solve(self, U, lam_guess, q_guess):
         """Converged (eigenvalue, q) of the branch like ``(lam_guess, q_guess)`` at U, or None."""

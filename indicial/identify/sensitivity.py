@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._support import checks as _checks
-from ..aero.derivatives import NAMES, FlutterDerivatives
+from ..aero.derivatives import ALL_NAMES, NAMES, FlutterDerivatives
 from .separable import _check_derivatives, _scales
 
 
@@ -60,7 +60,11 @@ def _pk_matrix(section, rho, U, omega, X):
 
 def onset_sensitivity(section, derivatives: FlutterDerivatives, rho: float,
                       reference=None) -> OnsetSensitivity:
-    """Sensitivity of the p-k flutter onset to each of the eight flutter derivatives.
+    """Sensitivity of the p-k flutter onset to each flutter derivative.
+
+    The eight of a 2-DoF :class:`~indicial.Section`; all 18 (``ALL_NAMES``) of a
+    :class:`~indicial.Section3` or :class:`~indicial.ModalStructure`, from the
+    multimode p-k matrix of :func:`indicial.eigen_flutter`.
 
     At the onset ``U_c`` the p-k eigenvalue ``lambda = i omega_c`` of the flutter
     branch solves ``lambda = Lambda(U, omega, X)``, an eigenvalue of the p-k state
@@ -77,7 +81,7 @@ def onset_sensitivity(section, derivatives: FlutterDerivatives, rho: float,
 
     Parameters
     ----------
-    section : Section
+    section : Section, Section3 or ModalStructure
     derivatives : FlutterDerivatives
         Scanlan & Tomko's convention.
     rho : float
@@ -92,7 +96,7 @@ def onset_sensitivity(section, derivatives: FlutterDerivatives, rho: float,
     Raises
     ------
     ValueError
-        If ``section`` is not a Section, ``derivatives`` not FlutterDerivatives,
+        If ``section`` is not a structure, ``derivatives`` not FlutterDerivatives,
         ``rho`` not > 0, or there is no p-k flutter onset (``reference.found`` false
         or a divergence) to differentiate.
 
@@ -110,10 +114,12 @@ def onset_sensitivity(section, derivatives: FlutterDerivatives, rho: float,
     (15.25, -0.25, 0.21)
     """
     from ..analysis.flutter import eigen_flutter
+    from ..structure.modal import ModalStructure, Section3
     from ..structure.section import Section
 
-    if not isinstance(section, Section):
-        raise ValueError(f"section must be a Section, got {type(section).__name__}")
+    if not isinstance(section, (Section, Section3, ModalStructure)):
+        raise ValueError(f"section must be a Section, Section3 or ModalStructure, got "
+                         f"{type(section).__name__}")
     fd = _check_derivatives(derivatives)
     rho = _checks.positive("rho", rho)
     ref = eigen_flutter(section, fd, rho) if reference is None else reference
@@ -125,24 +131,40 @@ def onset_sensitivity(section, derivatives: FlutterDerivatives, rho: float,
     U_c, lam_c = float(ref.U), complex(ref.eigenvalue)
     if lam_c.imag < 0:
         lam_c = lam_c.conjugate()
-    absolute, X0 = _onset_gradient(section, fd, rho, U_c, lam_c)
-    relative = {name: float(absolute[name] * X0[i] / U_c) for i, name in enumerate(NAMES)}
+    absolute, X0 = _onset_gradient(*_pk_form(section, fd, rho), U_c, lam_c)
+    relative = {name: float(absolute[name] * X0[i] / U_c) for i, name in enumerate(absolute)}
     return OnsetSensitivity(U_c, float(ref.f), float(ref.U_red), absolute, relative)
 
 
 
-def _onset_gradient(section, fd, rho, U_c, lam_c):
-    """``dU_c/dX_j`` by name (see :func:`onset_sensitivity`) at the onset ``U_c`` with
-    the eigenvalue ``lam_c`` (upper half plane), and the derivatives ``X`` there."""
+def _pk_form(section, fd, rho):
+    """``(matrix(U, omega, X), X_at(U, omega), names)``: the p-k state matrix for
+    derivative values ``X``, the data's values at ``U_red = 2 pi U / (omega B)`` and
+    their names: the eight of a 2-DoF Section, else all 18 (the multimode p-k's)."""
+    from ..structure.section import Section
+
     B = section.B
+    if isinstance(section, Section):
+        return ((lambda U, omega, X: _pk_matrix(section, rho, U, omega, X)),
+                (lambda U, omega: fd.values(2 * np.pi * U / (omega * B), extrapolate=True)),
+                NAMES)
+    from ..analysis.pk import _PK
+    from ..structure.modal import as_structure
+
+    pk = _PK(as_structure(section), fd, rho, extrapolate=True)
+    return ((lambda U, omega, X: pk.matrix_of(X, omega)),
+            (lambda U, omega: fd.values_all(2 * np.pi * U / (omega * B), extrapolate=True)),
+            ALL_NAMES)
+
+
+def _onset_gradient(matrix, X_at, names, U_c, lam_c):
+    """``dU_c/dX_j`` by name (see :func:`onset_sensitivity`) at the onset ``U_c`` with
+    the eigenvalue ``lam_c`` (upper half plane), and the derivatives ``X`` there;
+    ``matrix``, ``X_at`` and ``names`` of :func:`_pk_form`."""
     omega_c = lam_c.imag
 
-    def X_at(U, omega):
-        return fd.values(2 * np.pi * U / (omega * B), extrapolate=True)
-
-    def Lam(U, omega, X=None):
-        lam = np.linalg.eigvals(_pk_matrix(section, rho, U, omega,
-                                           X_at(U, omega) if X is None else X))
+    def Lam(U, omega):
+        lam = np.linalg.eigvals(matrix(U, omega, X_at(U, omega)))
         return lam[np.argmin(np.abs(lam - lam_c))]
 
     hU, hw = 1e-6 * U_c, 1e-6 * omega_c
@@ -150,21 +172,21 @@ def _onset_gradient(section, fd, rho, U_c, lam_c):
     dw = (Lam(U_c, omega_c + hw) - Lam(U_c, omega_c - hw)) / (2 * hw)
     p, q = dw.real, dw.imag
     X0 = X_at(U_c, omega_c)
-    A0 = _pk_matrix(section, rho, U_c, omega_c, X0)
+    A0 = matrix(U_c, omega_c, X0)
     lam, V = np.linalg.eig(A0)
     j = int(np.argmin(np.abs(lam - lam_c)))
     v = V[:, j]
     lamL, W = np.linalg.eig(A0.conj().T)  # left eigenvectors: A^H u = conj(lambda) u
     u = W[:, int(np.argmin(np.abs(lamL - np.conj(lam[j]))))]
     denom = np.vdot(u, v)
-    zero = np.zeros(8)
-    base = _pk_matrix(section, rho, U_c, omega_c, zero)
+    zero = np.zeros(len(names))
+    base = matrix(U_c, omega_c, zero)
     den = a.real + p * a.imag / (1 - q)
     absolute = {}
-    for i, name in enumerate(NAMES):
+    for i, name in enumerate(names):
         unit = zero.copy()
         unit[i] = 1.0
-        dA = _pk_matrix(section, rho, U_c, omega_c, unit) - base  # A is affine in X
+        dA = matrix(U_c, omega_c, unit) - base  # A is affine in X
         e = np.vdot(u, dA @ v) / denom
         absolute[name] = float(-(e.real + p * e.imag / (1 - q)) / den)
     return absolute, X0
@@ -194,7 +216,7 @@ def flutter_weights(section, derivatives: FlutterDerivatives, rho: float, refere
 
     Parameters
     ----------
-    section : Section
+    section : Section, Section3 or ModalStructure
     derivatives : FlutterDerivatives
         Scanlan & Tomko's convention.
     rho : float
@@ -209,9 +231,10 @@ def flutter_weights(section, derivatives: FlutterDerivatives, rho: float, refere
 
     Returns
     -------
-    ndarray, shape (8, n)
-        Weights per derivative (H1-H4, A1-A4) and point, largest 1; pass them as
-        ``weights`` to :func:`fit_indicial`.
+    ndarray, shape (8, n) or (18, n)
+        Weights per derivative (H1-H4, A1-A4 on a 2-DoF Section, else all 18 in
+        ``ALL_NAMES``' order) and point, largest 1; pass them as ``weights`` to
+        :func:`fit_indicial` (or by name to :func:`~indicial.identify.entries.fit_entries`).
 
     Raises
     ------
@@ -224,9 +247,10 @@ def flutter_weights(section, derivatives: FlutterDerivatives, rho: float, refere
     point_width = _checks.positive("point_width", point_width)
     fd = _check_derivatives(derivatives)
     s = onset_sensitivity(section, fd, rho, reference)
-    scale = _scales(fd.as_array())
-    w = np.abs([s.absolute[k] for k in NAMES]) * scale
-    w = np.maximum(w / w.max(), derivative_floor) if w.max() > 0 else np.ones(8)
+    names = tuple(s.absolute)
+    scale = _scales(fd.as_array() if names == NAMES else fd.as_array_all())
+    w = np.abs([s.absolute[k] for k in names]) * scale
+    w = np.maximum(w / w.max(), derivative_floor) if w.max() > 0 else np.ones(len(names))
     z = np.log(fd.U_red / s.U_red) / point_width
     p = np.maximum(np.exp(-0.5 * z**2), point_floor)
     return w[:, None] * (p / p.max())[None, :]
