@@ -7,7 +7,8 @@ the choice of the number of exponential groups (:func:`compare_groups`).
 
 Modules: ``result`` (:class:`FitResult`), ``separable`` (the separable least squares
 the fits share), ``paper`` (:func:`fit_indicial`), ``general`` (:func:`fit_general`,
-:func:`fit_load_model`), ``guarantees`` (the onset checked against p-k on the data),
+:func:`fit_load_model`), ``guarantees`` (the onset checked against p-k on the data; :func:`check_model`:
+any load model on any structure, with the stability scan),
 ``sensitivity`` (:func:`onset_sensitivity`, :func:`flutter_weights`), ``selection``
 (:func:`compare_groups`), ``rational`` (:func:`fit_rational`), ``entries`` (:func:`fit_entries`: the
 rational form with each entry's own decay rates).
@@ -29,6 +30,9 @@ _NAMES = {
     "RationalFit": "rational",
     "fit_rational": "rational",
     "EntryFit": "entries",
+    "ModelCheck": "guarantees",
+    "check_model": "guarantees",
+    "stability_scan": "guarantees",
     "fit_entries": "entries",
 }
 

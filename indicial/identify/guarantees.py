@@ -256,3 +256,140 @@ def _sandwich_std(J, r, wv, g):
     W2J = (wv**2 * r3)[:, None] * J
     cov = A_pinv @ (W2J.T @ W2J) @ A_pinv
     return float(np.sqrt(max(g @ cov @ g, 0.0)))
+
+
+# ------------------------------------------------ any structure: the checks of a model
+
+#: default largest relative difference of the model's onset from p-k on the data
+_ONSET_TOLERANCE = 0.01
+_SCAN_POINTS = 400  # wind speeds of the stability scan
+
+
+@dataclass(frozen=True, eq=False)
+class ModelCheck:
+    """A load model on a structure, checked against p-k on the data (:func:`check_model`).
+
+    Attributes
+    ----------
+    n_states : int
+        States of the model's state space on the structure.
+    onset : FlutterResult
+        :func:`indicial.flutter_onset` of the model.
+    reference : FlutterResult
+        :func:`indicial.eigen_flutter` on the data.
+    unstable_at : float or None
+        The lowest wind speed of the stability scan (``A(U)`` on a dense grid from
+        still air up to the data's onset less the tolerance) with an eigenvalue in the
+        right half plane [m/s], or ``None``: the guarantee holds.
+    flags : tuple of str
+        Each failed check, one sentence: an instability below the data's onset, no
+        onset, another kind or branch, the onset or its frequency off p-k by more than
+        the tolerances. Empty: the model passes.
+    """
+
+    n_states: int
+    onset: object
+    reference: object
+    unstable_at: float | None
+    flags: tuple
+
+    @property
+    def passed(self) -> bool:
+        return not self.flags
+
+    @property
+    def onset_error(self) -> float | None:
+        """``onset.U / reference.U - 1`` when both found one, else ``None``."""
+        if self.onset.found and self.reference.found:
+            return float(self.onset.U / self.reference.U - 1.0)
+        return None
+
+    def summary(self) -> str:
+        """One line: states, the onset against p-k, and the flags or ``passes``."""
+        ours = _describe(self.onset) if self.onset.found else "no onset"
+        ref = _describe(self.reference) if self.reference.found else "no onset"
+        err = "" if self.onset_error is None else f" ({100 * self.onset_error:+.2f} %)"
+        verdict = "; ".join(self.flags) if self.flags else "passes"
+        return f"{self.n_states} states; {ours}{err}, p-k on the data {ref}: {verdict}"
+
+
+def stability_scan(structure, model, rho: float, U_max: float,
+                   n: int = _SCAN_POINTS) -> tuple[float | None, int]:
+    """The lowest of ``n`` wind speeds evenly over ``(0, U_max]`` where the state matrix
+    ``A(U)`` has an eigenvalue with a positive real part (above ``1e-9`` of the largest
+    magnitude, rounding), or ``None``; and the number of states."""
+    from ..analysis.statespace import assemble
+
+    asm = assemble(structure, model, rho)
+    for U in np.linspace(U_max / n, U_max, n):
+        lam = np.linalg.eigvals(asm.A(U))
+        if lam.real.max() > 1e-9 * np.abs(lam).max():
+            return float(U), asm.n_states
+    return None, asm.n_states
+
+
+def check_model(structure, model, rho: float, derivatives=None, *, reference=None,
+                U_max: float | None = None, tolerance: float = _ONSET_TOLERANCE,
+                frequency_tolerance: float = _FREQUENCY_TOLERANCE) -> ModelCheck:
+    """Check a load model on a structure against p-k on its data.
+
+    The guarantees: the state space is stable from still air up to the data's onset
+    (less ``tolerance``), over the whole range by a dense eigenvalue scan
+    (:func:`stability_scan`), not only at the data's reduced velocities; and its onset
+    is the data's: found, of the same kind and branch, within ``tolerance`` of p-k and
+    within ``frequency_tolerance`` of its frequency.
+
+    Parameters
+    ----------
+    structure : Section, Section3 or ModalStructure
+    model : LoadModel or IndicialModel
+    rho : float
+        Air density [kg/m^3].
+    derivatives : FlutterDerivatives, optional
+        The data, for p-k (:func:`indicial.eigen_flutter`) unless ``reference`` is given.
+    reference : FlutterResult, optional
+        p-k on the data.
+    U_max : float, optional
+        Top of the scan when p-k finds no onset [m/s] (default p-k's searched range).
+    tolerance, frequency_tolerance : float, optional
+        Relative tolerances of the onset and of its frequency.
+
+    Returns
+    -------
+    ModelCheck
+    """
+    from ..analysis.flutter import eigen_flutter, flutter_onset
+
+    if reference is None:
+        if derivatives is None:
+            raise ValueError("check_model needs the data (derivatives) or p-k on them "
+                             "(reference), got neither")
+        reference = eigen_flutter(structure, derivatives, rho)
+    tolerance = _checks.in_range("tolerance", tolerance, 0.0, 1.0)
+    ref = reference
+    top = ref.U if ref.found else (U_max or ref.U_range[1])
+    onset = flutter_onset(structure, model, rho, U_max=1.5 * top)
+    scan_top = (1.0 - tolerance) * top
+    unstable, n_states = stability_scan(structure, model, rho, scan_top)
+    same = onset.found and ref.found and onset.kind == ref.kind and (
+        ref.kind != "flutter" or onset.branch == ref.branch)
+    flags = []
+    # the model's own onset on the data's branch, early by more than the tolerance, is
+    # the onset check's to report; any other instability below the data's is spurious
+    if unstable is not None and not (same and unstable - onset.U <= scan_top / _SCAN_POINTS):
+        flags.append(f"unstable at {unstable:.4g} m/s, below the data's onset "
+                     f"({top:.4g} m/s)")
+    if ref.found:
+        said = f"p-k on the data: {_describe(ref)}"
+        if not onset.found:
+            flags.append(f"the model finds no instability up to {1.5 * top:.4g} m/s; {said}")
+        elif onset.kind != ref.kind or (ref.kind == "flutter" and onset.branch != ref.branch):
+            flags.append(f"the model's onset is {_describe(onset)}; {said}")
+        else:
+            if abs(onset.U / ref.U - 1.0) > tolerance:
+                flags.append(f"onset {100 * (onset.U / ref.U - 1.0):+.2f} % off p-k (more "
+                             f"than {tolerance:.0%})")
+            if ref.kind == "flutter" and abs(onset.f / ref.f - 1.0) > frequency_tolerance:
+                flags.append(f"flutter frequency {100 * (onset.f / ref.f - 1.0):+.1f} % "
+                             f"off p-k (more than {frequency_tolerance:.0%})")
+    return ModelCheck(n_states, onset, ref, unstable, tuple(flags))
