@@ -5,7 +5,8 @@
 * :mod:`~indicial.wind.coherence_model`: the rational coherence model of the modal load matrix;
 * :mod:`~indicial.wind.random_response`: frequency response and white-noise covariance;
 * :mod:`~indicial.wind.span`: load points along the span and response points;
-* :mod:`~indicial.wind.buffeting`: buffeting by the spectral, covariance (Lyapunov) and time methods.
+* :mod:`~indicial.wind.buffeting`: buffeting by the spectral, covariance (Lyapunov) and time methods;
+* :mod:`~indicial.wind.sensitivity`: the response's sensitivity to each flutter derivative, as a fit's weights.
 
 The static coefficients (:class:`~indicial.aero.static.StaticCoefficients`) are
 aerodynamics and live in :mod:`indicial.aero`; buffeting cases read from a bridge case
@@ -39,6 +40,7 @@ _NAMES = {
     "derivative_frequency_response": "random_response",
     "frequency_response": "random_response",
     "white_noise_response": "random_response",
+    "buffeting_weights": "sensitivity",
 }
 
 __all__ = sorted(_NAMES)
