@@ -304,13 +304,16 @@ class ModelCheck:
             return float(self.onset.U / self.reference.U - 1.0)
         return None
 
-    def summary(self) -> str:
-        """One line: states, the onset against p-k, and the flags or ``passes``."""
+    def describe(self) -> str:
+        """States and the onset against p-k, without the verdict."""
         ours = _describe(self.onset) if self.onset.found else "no onset"
         ref = _describe(self.reference) if self.reference.found else "no onset"
         err = "" if self.onset_error is None else f" ({100 * self.onset_error:+.2f} %)"
-        verdict = "; ".join(self.flags) if self.flags else "passes"
-        return f"{self.n_states} states; {ours}{err}, p-k on the data {ref}: {verdict}"
+        return f"{self.n_states} states; {ours}{err}, p-k on the data {ref}"
+
+    def summary(self) -> str:
+        """One line: :meth:`describe`, then the flags or ``passes``."""
+        return f"{self.describe()}: {'; '.join(self.flags) if self.flags else 'passes'}"
 
 
 def stability_scan(structure, model, rho: float, U_max: float,
