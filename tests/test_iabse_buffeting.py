@@ -16,11 +16,15 @@ as quoted in knutankv/wawi tests/test_IABSE_step11c.py and tests/test_IABSE_step
 
 What disagrees and why (measured)
 --------------------------------
-``read_buffeting_case`` takes the self-excited forces from a two-lag Roger fit of the
-derivatives on their measured range (``case.measured_range``: 1.3-17 for BB3, 5-35 for
-SB), as ``indicial flutter`` does. (A fit over the whole padded table, U_red 0.05-500, let
-the padding dominate: BB3's heave damping H1* came out 20-30 % short at the modes and the
-2a vertical RMS up to 20 % high; that was the default until these tests found it.)
+``read_buffeting_case`` takes the self-excited forces from the load model identified from
+the derivatives (``indicial.cases.identified``: candidates checked against p-k and against
+the spectral method on the derivatives at the case's speeds, the fewest states among
+those that pass). On 2a that is the two-lag Roger fit on the measured range
+(``case.measured_range``: 1.3-17 for BB3), the default before; on 1.1c the per-entry fit
+with two rates per entry, 24 states (the two-lag Roger fit was 57 % off the derivatives'
+RMS at 15 m/s). (A fit over the whole padded table, U_red 0.05-500, let the padding
+dominate: BB3's heave damping H1* came out 20-30 % short at the modes and the 2a
+vertical RMS up to 20 % high; that was the default until these tests found it.)
 
 * With the flutter derivatives themselves (the impedance at each frequency, as wawi and
   the report do; ``impedance_from_derivatives`` below) and this library's load spectra,
@@ -28,11 +32,12 @@ the padding dominate: BB3's heave damping H1* came out 20-30 % short at the mode
   the 2a spectra at 45 m/s to 8 % (vertical) and 14 % (torsion), the 2a RMS to 10 %.
 * 2a with the default model: every RMS within 10.2 %, the spectra within 8.3 %
   (vertical) and 13.9 % (torsion) of the report.
-* 1.1c with the default model is still off: two lags do not fit the SB derivatives
-  (worst misfit 54 %, P1*), and the torsional mode at 15-45 m/s sits at U_red 1.7-5.2,
-  below the measured range. Those numbers are strict xfails, each with its measured
-  value: when the self-excited model improves they XPASS and fail, and the mark is to be
-  removed.
+* 1.1c with the default (per-entry) model: every RMS within 7.1 % of the report (the
+  two-lag Roger fit missed three by 34-38 %), the lateral impedance within 0.9 %. Still
+  off: the vertical and torsional impedance at 0.278 Hz, 45 m/s (U_red 5.2, the bottom
+  of the measured range) by 2.8 % and 3.7 %, and the spectra at 45 m/s by up to 46 %
+  between the peaks. Those numbers are strict xfails, each with its measured value: when
+  the self-excited model improves they XPASS and fail, and the mark is to be removed.
 """
 
 from __future__ import annotations
@@ -51,9 +56,8 @@ B = 31.0  # deck width of both steps [m]
 HALF_B = B / 2  # torsion [rad] -> edge displacement [m], the report's unit
 COMPONENT = {"lateral": 0, "vertical": 1, "torsion": 2}  # rows of node_shapes
 
-DEFAULT_FIT = ("read_buffeting_case's self-excited model for 1.1c (two-lag Roger fit of the "
-               "SB derivatives on U_red 5-35, worst misfit 54 % on P1*; the torsional mode "
-               "sits below that range at 15-45 m/s; module docstring)")
+DEFAULT_FIT = ("read_buffeting_case's self-excited model for 1.1c (the per-entry fit with "
+               "two rates per entry that indicial.cases.identified selects; module docstring)")
 
 
 # --------------------------------------------------------------------------- helpers
@@ -153,10 +157,10 @@ RMS_11C = {15.0: (0.0952, 0.173, 0.0211), 30.0: (0.4319, 0.5596, 0.1134),
 # tolerance: wawi's 15 % ("5-15 % std reported in the paper", 10-20 % for torsion), the
 # scatter of the benchmark's participants
 RMS_TOL_11C = 0.15
-# measured, outside RMS_TOL_11C with the default model (its impedance is the cause, see
-# test_11c_impedance); the other nine are within 11.8 % (lateral at 45 m/s)
-RMS_11C_XFAIL = {(15.0, "lateral"): 0.1341, (15.0, "vertical"): 0.2392,
-                 (60.0, "lateral"): 1.4591}
+# measured with the default (per-entry) model: all twelve within 7.1 % (vertical at 15
+# m/s). The two-lag Roger fit, the default before, was outside RMS_TOL_11C at 15 m/s
+# (lateral 0.1341, vertical 0.2392) and 60 m/s (lateral 1.4591): strict xfails until the
+# per-entry fit passed them.
 
 
 def test_11c_wind_spectra():
@@ -191,15 +195,15 @@ def test_11c_impedance_from_derivatives(comp):
     assert abs(Z[c, c] - Z_11C[comp]) <= 1e-2 * abs(Z_11C[comp])
 
 
-@pytest.mark.parametrize("comp", [
+@pytest.mark.parametrize("comp", ["lateral"] + [
     pytest.param(comp, marks=pytest.mark.xfail(strict=True, reason=(
         f"{DEFAULT_FIT}: Z_{comp} at 0.278 Hz, 45 m/s is {ours} e4 against {Z_11C[comp] / 1e4} "
         f"e4 ({err} off); the derivatives give the report's within 0.1 %")))
-    for comp, ours, err in [("lateral", "-6.73+0.01j", "1.5 %"),
-                            ("vertical", "-6.18+0.28j", "8 %"),
-                            ("torsion", "-132.2+67.3j", "16 %")]])
+    for comp, ours, err in [("vertical", "-6.10+0.70j", "2.8 %"),
+                            ("torsion", "-151.96+79.13j", "3.7 %")]])
 def test_11c_impedance(comp):
-    # wawi's 1 % (the report gives 3-5 digits)
+    # wawi's 1 % (the report gives 3-5 digits). Measured: lateral -6.70+0.07j e4, 0.84 %
+    # off (the two-lag Roger fit: -6.73+0.01j, 1.5 %)
     Z = _impedance_library(buffeting("iabse-1.1c"), F_11C, 45.0)
     c = COMPONENT[comp]
     assert abs(Z[c, c] - Z_11C[comp]) <= 1e-2 * abs(Z_11C[comp])
@@ -220,21 +224,15 @@ def test_11c_spectra_45_from_derivatives(comp):
     pytest.param(comp, marks=pytest.mark.xfail(strict=True, reason=(
         f"{DEFAULT_FIT}: 1.1c {comp} PSD at 45 m/s up to {worst} off the report (at {where} "
         f"Hz); with the derivatives within 0.4 %")))
-    for comp, worst, where in [("lateral", "-39 %", "0.052"), ("vertical", "+36 %", "0.278"),
-                               ("torsion", "+43 %", "0.278")]])
+    for comp, worst, where in [("lateral", "+33 %", "0.234"), ("vertical", "-15 %", "0.278"),
+                               ("torsion", "+46 %", "0.1")]])
 def test_11c_spectra_45(comp):
     # wawi's 5 %
     ours = in_report_units(comp, response_psd("iabse-1.1c", F_RS_11C, 45.0)[comp])
     np.testing.assert_allclose(ours, RS_11C_45[comp], rtol=5e-2)
 
 
-@pytest.mark.parametrize("U, comp", [
-    pytest.param(U, comp, marks=[pytest.mark.xfail(strict=True, reason=(
-        f"{DEFAULT_FIT}: 1.1c {comp} RMS at {U:g} m/s is {RMS_11C_XFAIL[U, comp]:.4g} m "
-        f"against {RMS_11C[U][COMPONENT[comp]]} "
-        f"({RMS_11C_XFAIL[U, comp] / RMS_11C[U][COMPONENT[comp]] - 1:+.0%})"))]
-                 if (U, comp) in RMS_11C_XFAIL else [])
-    for U in RMS_11C for comp in COMPONENT])
+@pytest.mark.parametrize("U, comp", [(U, comp) for U in RMS_11C for comp in COMPONENT])
 def test_11c_rms(U, comp):
     r = spectral("iabse-1.1c", U)
     ours = r.rms[comp] * (HALF_B if comp == "torsion" else 1.0)
@@ -350,7 +348,7 @@ def spectral_from_derivatives(name: str, U: float):
 def test_11c_rms_with_the_derivatives_themselves(U):
     # Buffeting.spectral(aerodynamics="derivatives"): the library's own impedance from the
     # case's derivatives (derivative_frequency_response), no rational fit. Measured: all
-    # 12 within 12.0 % (vertical at 15 m/s); the default model's xfails above are the fit.
+    # 12 within 12.0 % (vertical at 15 m/s); the default model: test_11c_rms.
     r = spectral_from_derivatives("iabse-1.1c", U)
     for comp, c in COMPONENT.items():
         ours = r.rms[comp] * (HALF_B if comp == "torsion" else 1.0)

@@ -295,9 +295,11 @@ _KEYS = {
                             "static", "Cd", "dCd", "Cl", "dCl", "Cm", "dCm", "k_theta"),
     # the buffeting forces' static coefficients (read_buffeting_case)
     "bridge.aerodynamics.static": ("Cd", "dCd", "Cl", "dCl", "Cm", "dCm", "D"),
-    # read by indicial.cases.buffeting.read_buffeting_case: Turbulence's keys, the admittance
-    # and the default response positions along a bridge [m]
-    "bridge.wind": ("kind", "Iu", "Iw", "Lu", "Lw", "Cu", "Cw", "admittance", "nodes"),
+    # read by indicial.cases.buffeting.read_buffeting_case: Turbulence's keys, the admittance,
+    # the default response positions along a bridge [m] and the mean wind speeds [m/s] a
+    # load model fitted to the case's derivatives serves (indicial.cases.identified)
+    "bridge.wind": ("kind", "Iu", "Iw", "Lu", "Lw", "Cu", "Cw", "admittance", "nodes",
+                    "speeds"),
 }
 
 

@@ -10,7 +10,7 @@ in :attr:`BuffetingCase.notes`.
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -40,11 +40,18 @@ class BuffetingCase:
     buffeting : Buffeting
     notes : tuple of str
         Each convention decision, one sentence.
+    identification : Identification or None
+        For a case with derivatives and no load model: the candidates, their checks and
+        the one chosen (:func:`indicial.cases.identified.identify_case`).
+    speeds : tuple of float
+        The mean wind speeds [m/s] the fitted load model serves (``[bridge.wind] speeds``).
     """
 
     name: str
     buffeting: Buffeting
     notes: tuple[str, ...]
+    identification: object = None
+    speeds: tuple = ()
 
 
 def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | None = None,
@@ -64,9 +71,11 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
     Admittance: ``[bridge.wind] admittance``, else Davenport's (the benchmark's).
     Default response positions along a bridge: ``[bridge.wind] nodes`` [m], else
     midspan and quarter of the deck (:func:`~indicial.wind.span.node_shapes`).
-    Self-excited forces: the case's load model, else a rational (Roger) fit with two
-    lags of its flutter derivatives on their measured range
-    (:func:`indicial.identify.rational.fit_rational`, as ``indicial flutter`` fits them).
+    Self-excited forces: the case's load model, else the load model identified from its
+    flutter derivatives (:func:`indicial.cases.identified.identify_case`: candidates
+    checked against p-k and against the spectral method on the derivatives at the
+    ``[bridge.wind] speeds``, the fewest states among those that pass; its report is in
+    the notes, as ``indicial flutter`` prints it).
 
     Raises
     ------
@@ -80,6 +89,7 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
     wind = dict(table.get("wind", {}))  # its keys are checked by read_bridge_case
     adm = wind.pop("admittance", None)
     nodes = wind.pop("nodes", None)
+    speeds = tuple(float(U) for U in wind.pop("speeds", ()))
     if nodes is not None:  # the positions as the file gives them, or an error naming it
         try:
             node_shapes(case.structure, nodes)
@@ -88,11 +98,14 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
     turb = _turbulence(case, wind, turbulence, notes)
     if admittance is None:
         admittance = adm or "davenport"
-    model = case.load_model if case.load_model is not None else _self_excited(case, notes)
-    buf = Buffeting(case.structure, model, case.rho, coefficients, turb, admittance=admittance,
-                    gauss=gauss, subdivide=subdivide, nodes=nodes,
+    buf = Buffeting(case.structure, case.load_model, case.rho, coefficients, turb,
+                    admittance=admittance, gauss=gauss, subdivide=subdivide, nodes=nodes,
                     derivatives=case.aerodynamics)
-    return BuffetingCase(case.name, buf, tuple(notes))
+    identification = None
+    if case.load_model is None:
+        identification = _self_excited(case, buf, speeds, notes)
+        buf = replace(buf, model=identification.model)
+    return BuffetingCase(case.name, buf, tuple(notes), identification, speeds)
 
 
 def _bridge_table(case) -> dict:
@@ -143,17 +156,14 @@ def _turbulence(case, wind: dict, overrides: dict | None, notes: list) -> Turbul
     return Turbulence(**{**wind, **(overrides or {})})
 
 
-def _self_excited(case, notes: list):
-    """A two-lag rational (Roger) fit of the case's flutter derivatives on their measured range."""
-    from ..identify.rational import fit_rational
+def _self_excited(case, buffeting, speeds, notes: list):
+    """The load model identified from the case's derivatives for its speeds (its
+    :class:`~indicial.cases.identified.Identification`), its report in ``notes``."""
+    from .identified import identify_case
 
-    # over the measured range only, as `indicial flutter` does: a table padded far
-    # beyond its measurements (IABSE: U_red 0.05-500) lets the padding dominate the
-    # least squares, and on 2a the heave damping H1* at the modes came out 20-30 %
-    # short, the vertical RMS up to 20 % high (tests/test_iabse_buffeting.py)
-    span = case.measured_range
-    fit = fit_rational(case.aerodynamics, n_lags=2, U_red_range=span)
-    where = "all of them" if span is None else f"U_red {span[0]:g}-{span[1]:g}, measured"
-    notes.append(f"Self-excited forces: Roger rational fit with two lags of the case's "
-                 f"flutter derivatives ({where}; {fit!r}).")
-    return fit.model
+    idf = identify_case(case.structure, case.aerodynamics, case.rho,
+                        measured_range=case.measured_range, buffeting=buffeting,
+                        speeds=speeds)
+    notes.append("Self-excited forces: the load model identified from the case's flutter "
+                 "derivatives (indicial.cases.identified), checked:\n" + idf.report())
+    return idf
