@@ -170,19 +170,17 @@ def identify_case(structure, derivatives, rho: float, *, measured_range=None,
     span = measured_range or derivatives.U_red_range
     speeds = tuple(float(U) for U in speeds) if buffeting is not None else ()
     outside = _outside(structure, speeds, span)
-    weights, reference_rms = None, None
+    weights = None
     tried = []
     for label, kind, lags in CANDIDATES:
         if kind == "shared":
             from ..identify.rational import fit_rational
 
             fit = fit_rational(derivatives, lags, U_red_range=span)
-            if reference_rms is None and speeds:
-                # the reference's frequency grid clusters at the poles of the first
-                # candidate, the former default model (the spectral method's grid)
+            if speeds and buffeting.model.n_states == 0 and not buffeting.model.terms:
+                # the spectral grid (for the buffeting weights) clusters at a model's
+                # poles: the first candidate's, the former default model
                 buffeting = replace(buffeting, model=fit.model)
-                reference_rms = {U: buffeting.spectral(U, aerodynamics="derivatives").rms
-                                 for U in speeds}
         else:
             if weights is None:
                 weights, grid_range = _weights(structure, derivatives, rho, ref, span,
@@ -190,26 +188,27 @@ def identify_case(structure, derivatives, rho: float, *, measured_range=None,
             from ..identify.entries import fit_entries
 
             fit = fit_entries(derivatives, lags, weights=weights, U_red_range=grid_range)
-        cand = _checked(label, fit, structure, rho, ref, buffeting, reference_rms or {}, outside)
+        cand = _checked(label, fit, structure, rho, ref, buffeting, speeds, outside)
         tried.append(cand)
         if cand.passed:
             break
     return _choose(tried, outside)
 
 
-def _checked(label, fit, structure, rho, ref, buffeting, reference_rms, outside) -> Candidate:
-    """The candidate with its checks (onset and stability, then RMS where it is stable)."""
+def _checked(label, fit, structure, rho, ref, buffeting, speeds, outside) -> Candidate:
+    """The candidate with its checks (onset and stability, then RMS where it is stable:
+    the spectral method with the model against that with the derivatives, one grid)."""
     from ..identify.guarantees import check_model
 
     check = check_model(structure, fit.model, rho, reference=ref)
     flags, errors = list(check.flags), {}
-    if check.unstable_at is None and buffeting is not None:
+    if check.unstable_at is None and speeds:
         buf = replace(buffeting, model=fit.model)
-        for U, rms in reference_rms.items():
+        for U in speeds:
             if check.onset.found and U >= check.onset.U:
                 flags.append(f"unstable at {U:g} m/s, a speed of the case")
                 continue
-            ours = buf.spectral(U).rms
+            ours, rms = (r.rms for r in buf.spectral_pair(U))
             errors[U] = max(abs(ours[k] / rms[k] - 1.0) for k in rms if not k.startswith("q:"))
             tol = RMS_TOLERANCE_EXTRAPOLATED if outside.get(U) else RMS_TOLERANCE
             if errors[U] > tol:

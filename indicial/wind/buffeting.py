@@ -450,6 +450,16 @@ class Buffeting:
         Sff = self.load_psd(f, U)
         return self._spectral_from(U, f, Sff, nodes, aerodynamics=aerodynamics)
 
+    def spectral_pair(self, U: float, nodes=None) -> tuple[BuffetingResult, BuffetingResult]:
+        """:meth:`spectral` with the model and with the derivatives on one grid and one
+        load spectrum (computed once): their difference is the load model's fit error
+        in the response alone."""
+        U = _checks.positive("U", U)
+        f = self.frequency_grid(U, None)
+        Sff = self.load_psd(f, U)
+        return (self._spectral_from(U, f, Sff, nodes),
+                self._spectral_from(U, f, Sff, nodes, aerodynamics="derivatives"))
+
     def _spectral_from(self, U, f, Sff, nodes, method="spectral", info=None,
                        aerodynamics="model"):
         H = self.frequency_response(f, U, aerodynamics)
