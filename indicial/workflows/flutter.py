@@ -18,11 +18,6 @@ FLUTTER_METHODS = ("state-space", "p-k", "both")
 RESULT_UNITS = {"U": "m/s", "f": "Hz", "U_red": "-, U/(f B)", "heave_torsion_ratio": "m/rad",
                 "phase": "deg, heave relative to torsion", "U_range": "m/s", "rho": "kg/m^3"}
 
-#: lag rates of the rational model fitted for the state space of a bridge case that
-#: has measured derivatives only
-FIT_LAGS = 2
-
-
 def flutter_structure(case, damping=None, modes=None):
     """The case's structure with ``--damping`` and ``--modes`` applied.
 
@@ -112,8 +107,11 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
     """Flutter onset(s) of a case, by the state-space model, p-k, or both.
 
     A bridge case with measured derivatives and no load model gets one for the state
-    space by :func:`indicial.identify.rational.fit_rational` (``FIT_LAGS`` shared lag rates on
-    the measured range).
+    space by :func:`indicial.cases.identified.identify_case` (candidates checked against
+    p-k on the data, the fewest states among those that pass), reported through
+    ``progress``: with wind, the model :func:`~indicial.cases.buffeting.read_buffeting_case`
+    takes (checked also on the buffeting RMS at the case's speeds), for the case's own
+    structure and air.
 
     Parameters
     ----------
@@ -158,27 +156,42 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
     say = progress or (lambda message: None)
     results = []
     if method in ("state-space", "both"):
-        results.append(_state_space(case, st, rho, U_max, n_grid, say))
+        own = damping is None and modes is None and rho == case.rho
+        results.append(_state_space(case, st, rho, U_max, n_grid, say, own))
     if method in ("p-k", "both"):
         results.append(_p_k(case, st, rho, U_max, n_grid, say))
     return results
 
 
-def _state_space(case, st, rho, U_max, n_grid, say):
-    """The state-space onset; a load model is fitted to the derivatives if there is none."""
+def _state_space(case, st, rho, U_max, n_grid, say, own=True):
+    """The state-space onset; a load model is identified from the derivatives if there is
+    none (``own``: the structure and air are the case's, so its buffeting's model)."""
     from ..analysis.flutter import flutter_onset
 
     model = case.model
     if model is None:
-        from ..identify.rational import fit_rational
-
-        lo, hi = case.bridge.measured_range
-        fit = fit_rational(case.derivatives, FIT_LAGS, U_red_range=(lo, hi))
-        model = fit.model
-        say(f"fitted a rational load model to the derivatives ({FIT_LAGS} lag rates, "
-            f"U_red {lo:g}-{hi:g}, worst misfit {100 * max(fit.residual.values()):.1f} %)")
+        idf = _identified(case, st, rho, own)
+        model = idf.model
+        say("identified a load model from the derivatives; its checks:\n" + idf.report())
     say(f"state-space eigenvalues on {n_grid} wind speeds up to {U_max:g} m/s")
     return flutter_onset(st, model, rho, U_max, n_grid=n_grid)
+
+
+def _identified(case, st, rho, own):
+    """The identification of :func:`~indicial.cases.identified.identify_case` for ``st``:
+    the buffeting case's (wind, static coefficients, speeds) where the case has them and
+    ``own``, else for the flutter onset alone."""
+    from ..cases.buffeting import read_buffeting_case
+    from ..cases.identified import identify_case
+
+    if own:
+        try:
+            buffeting = read_buffeting_case(case.bridge.path or case.bridge.name)
+        except ValueError:  # no wind or no static coefficients: the onset alone
+            buffeting = None
+        if buffeting is not None and buffeting.identification is not None:
+            return buffeting.identification
+    return identify_case(st, case.derivatives, rho, measured_range=case.bridge.measured_range)
 
 
 def _p_k(case, st, rho, U_max, n_grid, say):
