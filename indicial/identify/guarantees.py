@@ -280,7 +280,9 @@ class ModelCheck:
     unstable_at : float or None
         The lowest wind speed of the stability scan (``A(U)`` on a dense grid from
         still air up to the data's onset less the tolerance) with an eigenvalue in the
-        right half plane [m/s], or ``None``: the guarantee holds.
+        right half plane [m/s], unless that is the model's own onset on the data's
+        branch (early by more than the tolerance: the onset check's to flag); ``None``:
+        the guarantee holds.
     flags : tuple of str
         Each failed check, one sentence: an instability below the data's onset, no
         onset, another kind or branch, the onset or its frequency off p-k by more than
@@ -379,7 +381,9 @@ def check_model(structure, model, rho: float, derivatives=None, *, reference=Non
     flags = []
     # the model's own onset on the data's branch, early by more than the tolerance, is
     # the onset check's to report; any other instability below the data's is spurious
-    if unstable is not None and not (same and unstable - onset.U <= scan_top / _SCAN_POINTS):
+    if unstable is not None and same and unstable - onset.U <= scan_top / _SCAN_POINTS:
+        unstable = None
+    if unstable is not None:
         flags.append(f"unstable at {unstable:.4g} m/s, below the data's onset "
                      f"({top:.4g} m/s)")
     if ref.found:
