@@ -67,3 +67,54 @@ def test_compare_groups_recommends_two_groups_for_the_tallest_girder(shared_data
     assert abs(one.onset_error) > 0.15 and abs(two.onset_error) < 0.05
     assert cmp.recommended is two
     assert "closest" in cmp.rule and "recommended" in cmp.table()
+
+
+# ----------------------------------------------- three components (issue 18)
+
+
+def series_all(shared_data, campaign, height, block):
+    """One series with all 18 derivatives, NTNU convention converted (the data's README:
+    H2, H3, A1, A4, H5, H6, P5, P6 negated), against U/(fB); each row's reduced velocity
+    the mean of its 18 (heave and torsion tests differ slightly)."""
+    import csv
+
+    import numpy as np
+
+    from indicial.aero.derivatives import ALL_NAMES
+
+    path = shared_data / "langenuen-ntnu" / "flutter-derivatives.csv"
+    with open(path, newline="", encoding="utf-8") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["campaign"] == campaign
+                and r["girder_height_mm"] == str(height)]
+    wanted = range(0, 8) if block == 1 else range(8, 16)
+    V, values = [], {n: [] for n in ALL_NAMES}
+    for i in wanted:
+        by_name = {r["AD"]: r for r in rows if int(r["row"]) == i}
+        V.append(np.mean([float(by_name[n]["Vred_U_over_omegaB"]) for n in ALL_NAMES]))
+        for n in ALL_NAMES:
+            values[n].append(float(by_name[n]["value"]))
+    order = np.argsort(V)
+    return to_scanlan(np.asarray(V)[order], {n: np.asarray(v)[order] for n, v in values.items()},
+                      "ntnu", source=f"Langenuen {campaign} {height} mm {block}, 18")
+
+
+@pytest.mark.parametrize("campaign, height, block", [
+    # issue 18: the two-lag Roger fit put a static divergence at 70.13 m/s where the data
+    # flutter in torsion at 70.48; measured here -0.45 % (per-entry, 2 rates)
+    ("LN21", 5200, 1),
+    # measured -0.18 %
+    ("LN20", 5800, 1),
+])
+def test_three_components_on_the_11c_section_reproduce_pk_on_the_data(
+        shared_data, campaign, height, block):
+    from indicial.cases.bridges import read_bridge_case
+    from indicial.cases.identified import identify_case
+
+    fd = series_all(shared_data, campaign, height, block)
+    c = read_bridge_case("iabse-1.1c")  # a 3-DoF section with B = 31 m, as the deck's
+    ref = eigen_flutter(c.structure, fd, c.rho)
+    idf = identify_case(c.structure, fd, c.rho, reference=ref)
+    assert ref.found and ref.branch == "torsion"
+    assert idf.passed, idf.report()
+    assert abs(idf.selected.check.onset_error) < 0.02
+    assert idf.selected.check.unstable_at is None

@@ -53,7 +53,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._support import checks as _checks
-from .derivatives import NAMES, FlutterDerivatives
+from .derivatives import ALL_NAMES, EXTRA_NAMES, NAMES, FlutterDerivatives
 
 CONVENTIONS = ("scanlan", "airfoil", "ntnu")
 
@@ -62,6 +62,16 @@ SIGNS = {
     "scanlan": (1, 1, 1, 1, 1, 1, 1, 1),
     "airfoil": (-1, -1, -1, -1, 1, 1, 1, 1),
     "ntnu": (1, -1, -1, 1, -1, 1, 1, -1),
+}
+
+#: Sign of each lateral derivative (H5, H6, A5, A6, P1-P6) in a convention relative to
+#: Scanlan & Tomko's: the lift on the lateral motion (H5, H6) follows the lift's sign, the
+#: drag on the heave (P5, P6) the heave's; "ntnu" as the Langenuen data's README checked
+#: with the quasi-steady limits (H5, H6, P5, P6 negated with z up, lift up).
+EXTRA_SIGNS = {
+    "scanlan": (1,) * 10,
+    "airfoil": (-1, -1, 1, 1, 1, 1, 1, 1, 1, 1),
+    "ntnu": (-1, -1, 1, 1, 1, 1, 1, 1, -1, -1),
 }
 
 #: Reduced-velocity definitions and the factor that turns each into ``U / (f B)``.
@@ -86,30 +96,44 @@ def _reduced_velocity(reduced_velocity, convention: str) -> str:
     return _checks.choice("reduced_velocity", reduced_velocity, tuple(REDUCED_VELOCITIES))
 
 
-def _values(values, n: int) -> np.ndarray:
-    """An ``(8, n)`` array from an array or a mapping name -> values."""
+def _values(values, n: int) -> tuple[np.ndarray, list]:
+    """An ``(8, n)`` or ``(18, n)`` array from an array or a mapping name -> values, and
+    the lateral derivatives given. A mapping gives H1-H4, A1-A4 and any of the lateral
+    ones (the others are zero)."""
     if isinstance(values, Mapping):
         missing = [k for k in NAMES if k not in values]
         if missing:
             raise ValueError(
                 f"values must give all of {', '.join(NAMES)}; missing {', '.join(missing)}"
             )
-        unknown = sorted(set(values) - set(NAMES))
+        unknown = sorted(set(values) - set(ALL_NAMES))
         if unknown:
-            raise ValueError(f"values has unknown derivatives {unknown}; valid: {', '.join(NAMES)}")
+            raise ValueError(f"values has unknown derivatives {unknown}; valid: "
+                             f"{', '.join(ALL_NAMES)}")
+        given = [k for k in EXTRA_NAMES if k in values]
         rows = []
-        for k in NAMES:
+        for k in NAMES + tuple(given):
             arr = _checks.finite_array(k, values[k], ndim=1)
             if arr.size != n:
                 raise ValueError(f"{k} must have one value per U_red point ({n}), got {arr.size}")
             rows.append(arr)
-        return np.vstack(rows)
+        if not given:
+            return np.vstack(rows), given
+        full = dict(zip(NAMES + tuple(given), rows))
+        return np.vstack([full.get(k, np.zeros(n)) for k in ALL_NAMES]), given
     arr = _checks.finite_array("values", values)
-    if arr.shape != (8, n):
+    if arr.shape not in ((8, n), (18, n)):
         raise ValueError(
-            f"values must have shape (8, {n}) (H1-H4, A1-A4 at each U_red), got {arr.shape}"
+            f"values must have shape (8, {n}) (H1-H4, A1-A4 at each U_red) or (18, {n}) "
+            f"(ALL_NAMES), got {arr.shape}"
         )
-    return arr
+    return arr, (list(EXTRA_NAMES) if arr.shape[0] == 18 else [])
+
+
+def _signs(convention: str, n_rows: int) -> np.ndarray:
+    """The signs of ``n_rows`` (8 or 18) derivatives in ``convention``, as a column."""
+    signs = SIGNS[convention] + (EXTRA_SIGNS[convention] if n_rows == 18 else ())
+    return np.asarray(signs, dtype=float)[:, None]
 
 
 def to_scanlan(
@@ -127,9 +151,10 @@ def to_scanlan(
     ----------
     U_red : array_like
         Reduced velocities in the definition ``reduced_velocity``, strictly increasing.
-    values : array_like, shape (8, n), or mapping
-        H1-H4, A1-A4 in ``convention`` at ``U_red`` (an array ordered H1-H4, A1-A4, or a
-        mapping from those names to arrays).
+    values : array_like, shape (8, n) or (18, n), or mapping
+        H1-H4, A1-A4 in ``convention`` at ``U_red`` (an array ordered H1-H4, A1-A4, or
+        all 18 in ``ALL_NAMES``' order, or a mapping from names to arrays: H1-H4, A1-A4
+        and any of the lateral ones, :data:`EXTRA_SIGNS`).
     convention : {"scanlan", "airfoil", "ntnu"}
         See the module docstring.
     reduced_velocity : {"U/(fB)", "U/(omega B)", "U/(omega b)", "U/(fb)"}, optional
@@ -166,11 +191,11 @@ def to_scanlan(
     grid = _checks.increasing("U_red", U_red)
     if grid.size and grid[0] <= 0:
         raise ValueError(f"U_red must be > 0, got U_red[0] = {_checks.show(grid[0])}")
-    vals = _values(values, grid.size)
-    signs = np.asarray(SIGNS[convention], dtype=float)[:, None]
+    vals, given = _values(values, grid.size)
     return FlutterDerivatives.from_array(
         grid * REDUCED_VELOCITIES[reduced_velocity],
-        vals * signs,
+        vals * _signs(convention, vals.shape[0]),
+        given=given if vals.shape[0] == 18 else None,
         interpolation=interpolation,
         source=source,
     )
