@@ -42,8 +42,18 @@ on the data. Targets with 2 groups (flutter method, heavy section): every series
 with a reference onset within 5 %, median under 1.5 %, none unflagged of the wrong
 branch, median time under 0.5 s.
 
+Part 3 (issue 18, ``--three``): three-component identification
+(:func:`indicial.cases.identified.identify_case`: candidates checked against p-k, the
+fewest states among those that pass). IABSE 1.1c and 2a as ``read_buffeting_case``
+identifies them: the candidate chosen, its states, the time, its state-space onset against
+p-k on the data, and the issue's buffeting target: the covariance RMS of every response
+against the spectral RMS on the derivatives at 15-60 m/s (within 5 % at 30-60 m/s, 10 %
+at 15 m/s). Then every Langenuen series (all 18 derivatives) on 1.1c's 3-DoF section
+(B = 31 m, rho = 1.22): the chosen candidate, its onset against p-k on the data (target
+within 2 %), whether it passed, the time.
+
 Usage: ``python benchmarks/bench_identify.py [--repeat N] [--json FILE] [--skip-paper]
-[--timing-repeat N] [--groups 1,2,3]``
+[--timing-repeat N] [--groups 1,2,3] [--three]``
 """
 
 from __future__ import annotations
@@ -213,6 +223,88 @@ def run_langenuen(groups=(1, 2, 3), timing_repeat: int = 1) -> list[dict]:
     return rows
 
 
+def langenuen_series_all(folder: Path = LANGENUEN) -> list[tuple[str, FlutterDerivatives]]:
+    """All 32 series with their 18 derivatives (NTNU convention converted), U/(fB)."""
+    from indicial.aero.derivatives import ALL_NAMES
+
+    with open(folder / "flutter-derivatives.csv", newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    out = []
+    for campaign, height in sorted({(r["campaign"], int(r["girder_height_mm"])) for r in rows}):
+        mine = [r for r in rows if r["campaign"] == campaign
+                and int(r["girder_height_mm"]) == height]
+        for series, wanted in ((1, range(0, 8)), (2, range(8, 16))):
+            by = [{r["AD"]: r for r in mine if int(r["row"]) == i} for i in wanted]
+            V = np.array([np.mean([float(b[n]["Vred_U_over_omegaB"]) for n in ALL_NAMES])
+                          for b in by])
+            order = np.argsort(V)
+            values = {n: np.array([float(b[n]["value"]) for b in by])[order] for n in ALL_NAMES}
+            label = f"{campaign} {height} mm series {series}"
+            out.append((label, to_scanlan(V[order], values, "ntnu", source=label)))
+    return out
+
+
+def run_three() -> dict:
+    """Part 3 (module docstring): the IABSE cases, then the Langenuen series."""
+    from indicial.analysis.flutter import flutter_onset
+    from indicial.cases.bridges import read_bridge_case
+    from indicial.cases.buffeting import read_buffeting_case
+    from indicial.cases.identified import identify_case
+
+    out = {"iabse": [], "langenuen": []}
+    for name in ("iabse-1.1c", "iabse-2a"):
+        t0 = time.perf_counter()
+        bc = read_buffeting_case(name)
+        t = time.perf_counter() - t0
+        case, idf, buf = read_bridge_case(name), bc.identification, bc.buffeting
+        ref = idf.selected.check.reference
+        onset = flutter_onset(case.structure, idf.model, case.rho, U_max=1.5 * ref.U)
+        rms = {}
+        for U in bc.speeds:
+            cov, spec = buf.covariance(U), buf.spectral(U, aerodynamics="derivatives")
+            rms[U] = max(abs(cov.rms[k] / spec.rms[k] - 1) for k in spec.rms if ":" not in k)
+        out["iabse"].append({"case": name, "selected": idf.selected.label,
+                             "states": idf.selected.check.n_states, "seconds": t,
+                             "onset": onset.U, "pk": ref.U, "covariance_rms": rms})
+    if LANGENUEN.is_dir():
+        c = read_bridge_case("iabse-1.1c")
+        for label, fd in langenuen_series_all():
+            ref = eigen_flutter(c.structure, fd, c.rho)
+            t0 = time.perf_counter()
+            idf = identify_case(c.structure, fd, c.rho, reference=ref)
+            t = time.perf_counter() - t0
+            out["langenuen"].append({"series": label, "pk": ref.U if ref.found else None,
+                                     "selected": idf.selected.label, "passed": idf.passed,
+                                     "error": idf.selected.check.onset_error, "seconds": t,
+                                     "states": idf.selected.check.n_states})
+    return out
+
+
+def _print_three(out: dict) -> None:
+    print("\nthree components (issue 18): the identified model of each IABSE case")
+    for r in out["iabse"]:
+        cov = ", ".join(f"{U:g}: {100 * e:.1f}%" for U, e in r["covariance_rms"].items())
+        print(f"{r['case']:<11} {r['selected']:<19} {r['states']:4d} states "
+              f"{r['seconds']:6.1f} s  onset {r['onset']:.2f} m/s vs p-k {r['pk']:.2f} "
+              f"({100 * (r['onset'] / r['pk'] - 1):+.2f} %); covariance RMS vs spectral on "
+              f"the derivatives, worst response: {cov}")
+    rows = out["langenuen"]
+    if not rows:
+        print(f"Langenuen data not found at {LANGENUEN}: its part 3 skipped")
+        return
+    with_pk = [r for r in rows if r["pk"] is not None and r["error"] is not None]
+    errs = np.abs([r["error"] for r in with_pk])
+    print(f"Langenuen, all 18 on 1.1c's section: {len(with_pk)} of {len(rows)} series with a "
+          f"p-k onset in the data; within 2 % {int(np.sum(errs < 0.02))}, within 5 % "
+          f"{int(np.sum(errs < 0.05))}, worst {100 * errs.max():.2f} %; passed "
+          f"{sum(r['passed'] for r in with_pk)}; median time "
+          f"{statistics.median(r['seconds'] for r in rows):.2f} s")
+    for r in rows:
+        err = "no p-k onset" if r["error"] is None else f"{100 * r['error']:+.2f} %"
+        print(f"  {r['series']:<26} {r['selected']:<19} {r['states']:3d} states {err:>12} "
+              f"{'passes' if r['passed'] else 'FAILS'} {r['seconds']:5.2f} s")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
@@ -222,8 +314,18 @@ def main(argv=None) -> int:
                         help="part 2: time each fit as the fastest of this many runs "
                              "(other processes on the machine inflate single runs)")
     parser.add_argument("--groups", default="1,2,3", help="part 2: group counts, e.g. 2")
+    parser.add_argument("--three", action="store_true",
+                        help="only part 3: three-component identification (issue 18)")
     args = parser.parse_args(argv)
     result = {}
+    if args.three:
+        result["three"] = run_three()
+        _print_three(result["three"])
+        if args.json:
+            from indicial._support.files import write_json
+
+            write_json(args.json, result)
+        return 0
     if not args.skip_paper:
         rows = run(args.repeat)
         print(f"{'case':<12} {'noise':>5} {'median s':>9} {'max s':>7} {'cost':>9} "
