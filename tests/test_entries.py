@@ -172,3 +172,27 @@ def test_weights_and_counts_are_checked():
         fit_entries(few, 3)
     one = fit_entries(few, {label: 1 for label in fit_11c().decay})
     assert all(b.size == 1 for b in one.decay.values())
+
+
+def test_a_section3_case_takes_a_derivative_table_of_all_18(tmp_path):
+    # issue 18: [bridge.aerodynamics] kind = "table", a derivative CSV (any of the 18)
+    from indicial.cases.bridges import shipped_bridge_cases
+
+    c = case_11c()
+    grid = np.linspace(5.0, 35.0, 31)
+    rows = c.aerodynamics.values_all(grid)
+    lines = ["# source: IABSE 1.1c's SB derivatives, resampled", "# convention: scanlan",
+             "# reduced_velocity: U/(fB)", "U_red," + ",".join(ALL_NAMES)]
+    lines += [",".join([repr(float(u))] + [repr(float(v)) for v in rows[:, i]])
+              for i, u in enumerate(grid)]
+    (tmp_path / "sb.csv").write_text("\n".join(lines) + "\n")
+    text = shipped_bridge_cases()["iabse-1.1c"].read_text(encoding="utf-8")
+    head, rest = text.split("[bridge.aerodynamics]\n", 1)
+    static = next(line for line in rest.splitlines() if line.startswith("static"))
+    rest = rest.split("[bridge.published]", 1)[1]
+    (tmp_path / "case.toml").write_text(
+        head + '[bridge.aerodynamics]\nkind = "table"\nfile = "sb.csv"\nD = 4.0\n' + static
+        + "\n\n[bridge.published]" + rest)
+    table = read_bridge_case(tmp_path / "case.toml")
+    assert table.measured_range == (5.0, 35.0) and set(table.aerodynamics.given) == set(ALL_NAMES)
+    np.testing.assert_allclose(table.aerodynamics.values_all(grid), rows, atol=1e-12)

@@ -95,7 +95,7 @@ def test_parse_errors_name_file_line_and_column(tmp_path, body, match):
         # a bad value is reported on its own line, not on the column line (line 5)
         (GOOD_HEADER.replace("scanlan", "stroemmen"), r"line 3: convention 'stroemmen' is unknown"),
         (GOOD_HEADER.replace("U/(fB)", "U/f"), r"line 4: reduced_velocity 'U/f' is unknown"),
-        (GOOD_HEADER.replace(",A4", ",A5"), r"line 5: the column line must name"),
+        (GOOD_HEADER.replace(",A4", ",A7"), r"line 5: the column line must name"),
         (GOOD_HEADER.replace("# source: made up", "# source: x\n# source: made up"),
          r"line 3: header 'source' given twice"),
     ],
@@ -133,3 +133,31 @@ def test_too_few_digits_to_keep_U_red_increasing_is_refused(tmp_path):
     # the suggested digits do give a file that reads back
     back = read_flutter_derivatives(write_flutter_derivatives(path, fd, digits=4))
     np.testing.assert_array_equal(back.U_red, fd.U_red)
+
+
+def test_any_subset_of_the_18_with_cells_not_measured(tmp_path):
+    # issue 18: columns U_red and any of H1-H6, A1-A6, P1-P6; an empty cell is not
+    # measured there, filled by straight lines between the column's measured points
+    path = tmp_path / "lateral.csv"
+    path.write_text(
+        "# source: made up\n# convention: ntnu\n# reduced_velocity: U/(fB)\n"
+        "U_red,H1,A2,H5,P1,P6\n"
+        "2.0,-1,-0.5,0.1,-0.2,1\n"
+        "4.0,,-1.0,,-0.4,2\n"
+        "6.0,-3,-1.5,0.3,,3\n")
+    fd = read_flutter_derivatives(path, interpolation="linear")
+    np.testing.assert_allclose(fd.H1, [-1, -2, -3])  # the empty cell between -1 and -3
+    np.testing.assert_allclose(fd.H5, [-0.1, -0.2, -0.3])  # ntnu: H5 and P6 negated
+    np.testing.assert_allclose(fd.P6, [-1, -2, -3])
+    np.testing.assert_allclose(fd.P1, [-0.2, -0.4, -0.4])  # its end value held
+    np.testing.assert_array_equal(fd.H2, 0.0)  # no column: zero
+    assert set(fd.given) >= {"H5", "P1", "P6"} and "A5" not in fd.given
+    assert "not measured" in fd.source and "H1 at 1 of 3" in fd.source
+
+
+def test_a_column_needs_two_measured_values(tmp_path):
+    path = tmp_path / "short.csv"
+    path.write_text("# source: x\n# convention: scanlan\n# reduced_velocity: U/(fB)\n"
+                    "U_red,H1,A2\n1.0,1,\n2.0,2,3\n")
+    with pytest.raises(ValueError, match="column A2 has 1 value"):
+        read_flutter_derivatives(path)

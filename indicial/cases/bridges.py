@@ -223,7 +223,7 @@ class _Keys:
 
 
 _KINDS = ("section", "section3", "modal")
-_AERO = ("flat-plate", "polimi", "quasi-steady")
+_AERO = ("flat-plate", "polimi", "quasi-steady", "table")
 
 
 def _resolve(name_or_path) -> Path:
@@ -478,6 +478,11 @@ def _aerodynamics(k: _Keys, b: dict, path: Path, B: float, a: float, pitch_inert
             if pitch_inertia is None else bool(pitch_inertia)
         return (flat_plate_benchmark(with_inertia, a), _flat_plate_load_model(with_inertia, a),
                 None)
+    if akind == "table":  # a derivative CSV, any of the 18 (indicial.cases.derivative_csv)
+        from .derivative_csv import read_flutter_derivatives
+
+        fd = read_flutter_derivatives(path.parent / k.string(ad, "bridge.aerodynamics", "file"))
+        return fd, None, fd.U_red_range
     if akind == "polimi":
         table = path.parent / k.string(ad, "bridge.aerodynamics", "file")
         deck = k.string(ad, "bridge.aerodynamics", "deck")

@@ -18,9 +18,15 @@ The format (version 1) is plain CSV preceded by ``# key: value`` header lines::
 * ``units`` and any other ``# key: value`` lines are kept as free text; ``#`` lines
   without a colon are comments.
 
-The column line names ``U_red`` and the eight derivatives ``H1``-``H4``, ``A1``-``A4``
-once each, in any order; no other columns. Every data row gives a finite number in
-every column and ``U_red`` increases strictly. Blank lines are ignored.
+The column line names ``U_red`` and any of the 18 derivatives ``H1``-``H6``,
+``A1``-``A6``, ``P1``-``P6`` (at least one), each once, in any order; no other columns.
+Every data row gives a finite ``U_red``, increasing strictly, and a finite number or
+nothing in each derivative's column: an empty cell is a value not measured at that
+point. Each derivative column needs two values at least; its empty cells are filled by
+straight lines between its own measured points, and held at their end values outside
+them (the returned ``source`` says which and how many). A derivative without a column
+is zero (the lateral ones are then not in :attr:`~indicial.FlutterDerivatives.given`).
+Blank lines are ignored.
 :func:`read_flutter_derivatives` converts to the library's convention (Scanlan &
 Tomko's, ``U/(fB)``); :func:`write_flutter_derivatives` converts back to the one
 asked for and writes the file atomically (whole or not at all).
@@ -35,10 +41,10 @@ import math
 from pathlib import Path
 
 from ..aero.conventions import CONVENTIONS, REDUCED_VELOCITIES, from_scanlan, to_scanlan
-from ..aero.derivatives import NAMES, FlutterDerivatives
+from ..aero.derivatives import ALL_NAMES, NAMES, FlutterDerivatives
 
 FORMAT_LINE = "# indicial flutter derivatives, format 1"
-COLUMNS = ("U_red",) + NAMES
+COLUMNS = ("U_red",) + NAMES  # the columns write_flutter_derivatives writes
 REQUIRED_KEYS = ("source", "convention", "reduced_velocity")
 DEFAULT_UNITS = (
     "all columns dimensionless; forces q B [K H1 y'/U + K H2 B alpha'/U + K^2 H3 alpha "
@@ -96,6 +102,7 @@ def read_flutter_derivatives(path, *, interpolation: str = "pchip") -> FlutterDe
     except OSError as err:
         raise ValueError(f"cannot read flutter derivatives from {str(path)!r}: {err}") from None
     header, U_red, values = _parse(path, text)
+    values, filled = _filled(path, U_red, values)
     convention = header["convention"]
     source = header["source"]
     if convention != "scanlan" or header["reduced_velocity"] != "U/(fB)":
@@ -103,6 +110,9 @@ def read_flutter_derivatives(path, *, interpolation: str = "pchip") -> FlutterDe
             f" (converted from the {convention} convention, "
             f"U_red = {header['reduced_velocity']})"
         )
+    if filled:
+        source += (f" (not measured, filled between measured points: "
+                   f"{', '.join(f'{k} at {n} of {len(U_red)}' for k, n in filled.items())})")
     return to_scanlan(
         U_red, values, convention, header["reduced_velocity"],
         interpolation=interpolation, source=source,
@@ -116,7 +126,7 @@ def _parse(path, text: str):
     header_line: dict[str, int] = {}  # where each key was given, for error messages
     columns = None
     U_red: list[float] = []
-    values = {k: [] for k in NAMES}
+    values = {k: [] for k in ALL_NAMES}
     n_line = 0
     for n_line, line in enumerate(text.splitlines(), start=1):
         stripped = line.strip()
@@ -137,11 +147,13 @@ def _parse(path, text: str):
         row = [cell.strip() for cell in next(csv.reader([line]))]
         if columns is None:
             _check_header(path, n_line, header, header_line)
-            if sorted(row) != sorted(COLUMNS) or len(row) != len(COLUMNS):
+            names = [c for c in row if c != "U_red"]
+            if (row.count("U_red") != 1 or not names or len(set(names)) != len(names)
+                    or not set(names) <= set(ALL_NAMES)):
                 _fail(
                     path, n_line,
-                    f"the column line must name {', '.join(COLUMNS)} once each; got "
-                    f"{', '.join(row)}",
+                    f"the column line must name U_red and any of {', '.join(ALL_NAMES)} "
+                    f"(at least one), each once; got {', '.join(row)}",
                 )
             columns = row
             continue
@@ -153,12 +165,16 @@ def _parse(path, text: str):
         _fail(path, max(n_line, 1), "no column line (U_red,H1,...,A4) found")
     if len(U_red) < 2:
         _fail(path, n_line, f"need at least 2 data rows, got {len(U_red)}")
-    return header, U_red, values
+    return header, U_red, {k: v for k, v in values.items() if k in columns}
 
 
 def _data_row(path, n_line: int, columns, row, U_red: list, values: dict) -> None:
-    """Append one data row's numbers to ``U_red`` and ``values``, each checked."""
+    """Append one data row's numbers to ``U_red`` and ``values``, each checked (an
+    empty derivative cell is ``None``, not measured)."""
     for j, (name, cell) in enumerate(zip(columns, row), start=1):
+        if not cell and name != "U_red":
+            values[name].append(None)
+            continue
         try:
             x = float(cell)
         except ValueError:
@@ -178,6 +194,28 @@ def _data_row(path, n_line: int, columns, row, U_red: list, values: dict) -> Non
             U_red.append(x)
         else:
             values[name].append(x)
+
+
+def _filled(path, U_red: list, values: dict) -> tuple[dict, dict]:
+    """The columns with their empty cells filled (straight lines between the column's
+    measured points, its end values held outside them) and H1-H4, A1-A4 without a
+    column as zeros; and the number of filled cells of each column that had some."""
+    import numpy as np
+
+    grid = np.asarray(U_red)
+    out, filled = {}, {}
+    for name, column in values.items():
+        have = np.array([v is not None for v in column])
+        if have.sum() < 2:
+            raise ValueError(f"{path}: column {name} has {int(have.sum())} value(s); a "
+                             f"derivative needs 2 at least (empty cells are not measured)")
+        measured = np.array([v for v in column if v is not None], dtype=float)
+        out[name] = np.interp(grid, grid[have], measured)
+        if not have.all():
+            filled[name] = int((~have).sum())
+    for name in NAMES:
+        out.setdefault(name, np.zeros(grid.size))
+    return out, filled
 
 
 def _check_header(path, n_line: int, header: dict, header_line: dict) -> None:
