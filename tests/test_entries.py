@@ -156,7 +156,8 @@ def test_no_passing_candidate_is_said_and_warned(monkeypatch):
         idf = identified.identify_case(c.structure, c.aerodynamics, c.rho,
                                        measured_range=c.measured_range, reference=pk_11c())
     assert not idf.passed and "no candidate passes" in idf.rule
-    # the one kept is the first without an instability below the data's onset
+    # the one kept: of those without an instability below the data's onset, the closest
+    # to p-k (shared 3 rates is unstable at 0.18 m/s)
     assert idf.selected.label == "per-entry, 1 rate"
     assert "does NOT pass" in idf.report()
 

@@ -109,8 +109,9 @@ class Identification:
     Attributes
     ----------
     selected : Candidate
-        The first in state-count order that passed, else (:attr:`passed` false) the
-        first without an instability below the data's onset, else the first.
+        The first in state-count order that passed, else (:attr:`passed` false) of those
+        without an instability below the data's onset the one closest to p-k's onset,
+        else the first.
     candidates : tuple of Candidate
         Those fitted and checked, in order.
     rule : str
@@ -233,12 +234,19 @@ def _choose(tried, outside) -> Identification:
         return Identification(passing[0], tuple(tried), "the fewest states among those that "
                               "pass (the first that passes, in state-count order)", extrapolation)
     stable = [c for c in tried if c.check.unstable_at is None]
-    chosen = (stable or tried)[0]
+    chosen = min(stable, key=_onset_miss) if stable else tried[0]
     why = "; ".join(f"{c.label}: {', '.join(c.flags)}" for c in tried)
     warnings.warn(f"no candidate load model passes its checks ({why}); using "
                   f"{chosen.label}", IdentificationWarning, stacklevel=3)
-    return Identification(chosen, tuple(tried), "no candidate passes: the first without an "
-                          "instability below the data's onset", extrapolation)
+    return Identification(chosen, tuple(tried), "no candidate passes: of those without an "
+                          "instability below the data's onset the one closest to p-k's onset "
+                          "(else the first)", extrapolation)
+
+
+def _onset_miss(candidate) -> float:
+    """``|onset error|``, infinite without one: the key of the fallback choice."""
+    err = candidate.check.onset_error
+    return abs(err) if err is not None else np.inf
 
 
 def _outside(structure, speeds, span) -> dict:
