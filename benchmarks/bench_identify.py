@@ -295,12 +295,15 @@ def _print_three(out: dict) -> None:
     with_pk = [r for r in rows if r["pk"] is not None and r["error"] is not None]
     errs = np.abs([r["error"] for r in with_pk])
     print(f"Langenuen, all 18 on 1.1c's section: {len(with_pk)} of {len(rows)} series with a "
-          f"p-k onset in the data; within 2 % {int(np.sum(errs < 0.02))}, within 5 % "
+          f"p-k onset the model's can be compared with (the others: p-k on the data finds "
+          f"none, or one on a branch above an instability the data's range does not reach); "
+          f"within 2 % {int(np.sum(errs < 0.02))}, within 5 % "
           f"{int(np.sum(errs < 0.05))}, worst {100 * errs.max():.2f} %; passed "
           f"{sum(r['passed'] for r in with_pk)}; median time "
           f"{statistics.median(r['seconds'] for r in rows):.2f} s")
     for r in rows:
-        err = "no p-k onset" if r["error"] is None else f"{100 * r['error']:+.2f} %"
+        err = (f"p-k {r['pk']:.4g} m/s?" if r["pk"] is not None else "no p-k onset") \
+            if r["error"] is None else f"{100 * r['error']:+.2f} %"
         print(f"  {r['series']:<26} {r['selected']:<19} {r['states']:3d} states {err:>12} "
               f"{'passes' if r['passed'] else 'FAILS'} {r['seconds']:5.2f} s")
 
