@@ -5,6 +5,8 @@
 * :mod:`~indicial.cases.polimi`: measured derivatives in the Politecnico di Milano notation;
 * :mod:`~indicial.cases.mode_shapes`: FE mode shapes under a named axis convention;
 * :mod:`~indicial.cases.buffeting`: a buffeting model from a bridge case;
+* :mod:`~indicial.cases.identified`: the load model of a case with measured derivatives
+  (candidates, their checks, the choice);
 * :mod:`~indicial.cases.derivative_csv`: the flutter-derivative CSV format;
 * :mod:`~indicial.cases.presets`: the paper's sections and models (Tables 1-9);
 * ``shipped/``: the case files that come with the package, each with its source.
@@ -36,6 +38,10 @@ _NAMES = {
     "shipped_bridge_cases": "bridges",
     "BuffetingCase": "buffeting",
     "read_buffeting_case": "buffeting",
+    "Candidate": "identified",
+    "Identification": "identified",
+    "IdentificationWarning": "identified",
+    "identify_case": "identified",
     "read_flutter_derivatives": "derivative_csv",
     "write_flutter_derivatives": "derivative_csv",
 }
