@@ -114,6 +114,9 @@ def run(args) -> int:
         admittance = kuessner()
     bc = read_buffeting_case(args.case, admittance=admittance, turbulence=overrides)
     buf = bc.buffeting
+    if bc.identification is not None:
+        _output.progress("buffeting", "the load model identified from the derivatives; its "
+                         "checks:\n" + bc.identification.report())
     # the output folder is claimed before any work: an earlier result is kept unless
     # --force, as for every command (indicial._support.files.claim)
     nodes = _nodes(args, buf)
