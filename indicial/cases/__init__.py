@@ -5,6 +5,8 @@
 * :mod:`~indicial.cases.polimi`: measured derivatives in the Politecnico di Milano notation;
 * :mod:`~indicial.cases.mode_shapes`: FE mode shapes under a named axis convention;
 * :mod:`~indicial.cases.buffeting`: a buffeting model from a bridge case;
+* :mod:`~indicial.cases.identified`: the load model of a case with measured derivatives
+  (candidates, their checks, the choice);
 * :mod:`~indicial.cases.derivative_csv`: the flutter-derivative CSV format;
 * :mod:`~indicial.cases.presets`: the paper's sections and models (Tables 1-9);
 * :mod:`~indicial.cases.catalogue`: the shipped cases listed, and the files of a case;
@@ -41,6 +43,10 @@ _NAMES = {
     "case_summaries": "catalogue",
     "case_summary": "catalogue",
     "published_text": "catalogue",
+    "Candidate": "identified",
+    "Identification": "identified",
+    "IdentificationWarning": "identified",
+    "identify_case": "identified",
     "read_flutter_derivatives": "derivative_csv",
     "write_flutter_derivatives": "derivative_csv",
 }

@@ -113,6 +113,9 @@ def run(args) -> int:
         admittance = kuessner()
     bc = read_buffeting_case(args.case, admittance=admittance, turbulence=overrides)
     buf = bc.buffeting
+    if bc.identification is not None:
+        _output.progress("buffeting", "the load model identified from the derivatives; its "
+                         "checks:\n" + bc.identification.report())
     # the output folder is claimed before any work: an earlier result is kept unless
     # --force, as for every command (indicial._support.files.claim)
     nodes = _nodes(args, buf)
@@ -150,6 +153,17 @@ def self_excited(bc) -> dict:
     import re
 
     note = next((n for n in bc.notes if n.startswith("Self-excited forces")), None)
+    idf = getattr(bc, "identification", None)
+    if idf is not None:  # identified for the case: its chosen candidate and checks
+        sel = idf.selected
+        worst = max(sel.fit.residual.values()) if sel.fit.residual else None
+        verdict = "passes its checks" if idf.passed else "NO candidate passes its checks"
+        line = (f"self-excited forces: identified from the case's flutter derivatives, "
+                f"{sel.label} ({sel.check.n_states} states), {verdict}")
+        if worst is not None:
+            line += f"; worst misfit {100 * worst:.1f} % of a flutter derivative's RMS"
+        return {"model": sel.label, "worst_misfit": worst, "line": line,
+                "passed": idf.passed, "report": idf.report()}
     if note is None:
         model = bc.buffeting.model
         name = getattr(model, "name", "") or type(model).__name__

@@ -7,9 +7,11 @@ the choice of the number of exponential groups (:func:`compare_groups`).
 
 Modules: ``result`` (:class:`FitResult`), ``separable`` (the separable least squares
 the fits share), ``paper`` (:func:`fit_indicial`), ``general`` (:func:`fit_general`,
-:func:`fit_load_model`), ``guarantees`` (the onset checked against p-k on the data),
+:func:`fit_load_model`), ``guarantees`` (the onset checked against p-k on the data; :func:`check_model`:
+any load model on any structure, with the stability scan),
 ``sensitivity`` (:func:`onset_sensitivity`, :func:`flutter_weights`), ``selection``
-(:func:`compare_groups`), ``rational`` (:func:`fit_rational`).
+(:func:`compare_groups`), ``rational`` (:func:`fit_rational`), ``entries`` (:func:`fit_entries`: the
+rational form with each entry's own decay rates).
 """
 
 from .._support.lazy import exports
@@ -27,6 +29,11 @@ _NAMES = {
     "compare_groups": "selection",
     "RationalFit": "rational",
     "fit_rational": "rational",
+    "EntryFit": "entries",
+    "ModelCheck": "guarantees",
+    "check_model": "guarantees",
+    "stability_scan": "guarantees",
+    "fit_entries": "entries",
 }
 
 __all__ = sorted(_NAMES)
