@@ -83,6 +83,7 @@ _EXPORTS = {
     "blas_threads": "_support.threads",
     "study": "workflows",
     "PlausibilityWarning": "_support.checks",
+    "AccuracyWarning": "_support.checks",
     "Buffeting": "wind",
     "StaticCoefficients": "aero",
     "read_buffeting_case": "cases",

@@ -317,6 +317,15 @@ def integer(name: str, value, *, minimum: int | None = None) -> int:
     return n
 
 
+class AccuracyWarning(UserWarning):
+    """A result whose own error estimate is larger than its method can vouch for.
+
+    Issued where a number is computed but cannot be trusted as it stands (a step too
+    coarse for the modes, a frequency grid that has not converged, an onset outside the
+    measured data); the message names the estimate and what would make it reliable.
+    """
+
+
 class AtRestWarning(UserWarning):
     """A run that starts at rest with no external forces: its response is zero."""
 

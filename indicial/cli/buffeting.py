@@ -158,11 +158,19 @@ UNITS = {"U": "m/s", "rms": {"lateral": "m", "vertical": "m", "torsion": "rad"},
          "seconds": "s", "duration": "s", "dt": "s",
          "filter_error": "relative PSD error of the shaping filters over the band",
          "coherence_error": "relative error of the modal load matrix in the rational coherence model",
-         "rms_standard_error": "relative standard error of the RMS (record length)"}
+         "rms_standard_error": "relative standard error of the RMS (record length)",
+         "rms_step_bias": "relative bias of the time method's RMS from its step dt",
+         "rms_error": "relative error to expect of the time method's RMS (standard error "
+                      "and step bias)",
+         "grid_error": "relative change of the spectral RMS on a grid twice as fine",
+         "gust_below_band": "variance of each gust below the band's lower edge that the "
+                            "method misrepresents, relative to the gust's variance"}
 
 #: the run's diagnostics kept in buffeting.json
 _INFO = ("filter_error", "coherence_error", "n_states", "rms_standard_error", "duration", "dt",
-         "seed")
+         "seed", "rms_step_bias", "rms_error", "grid_error", "gust_below_band")
+#: the diagnostics given per response (the modal coordinates ``q:`` are left out)
+_PER_RESPONSE = ("rms_standard_error", "rms_step_bias", "rms_error", "grid_error")
 
 
 def _run_all(args, buf, nodes) -> tuple[list, list]:
@@ -181,9 +189,9 @@ def _run_all(args, buf, nodes) -> tuple[list, list]:
             seconds = time.time() - t0
             rms = {k: v for k, v in res.rms.items() if not k.startswith("q:")}
             info = {k: v for k, v in res.info.items() if k in _INFO}
-            if "rms_standard_error" in info:
-                info["rms_standard_error"] = {k: v for k, v in info["rms_standard_error"].items()
-                                              if not k.startswith("q:")}
+            for key in _PER_RESPONSE:
+                if isinstance(info.get(key), dict):
+                    info[key] = {k: v for k, v in info[key].items() if not k.startswith("q:")}
             results.append({"method": method, "U": U, "rms": rms, "seconds": seconds,
                             "info": info})
             psds.append(res)
