@@ -154,7 +154,9 @@ def eigen_flutter(
         near still air); for exact derivatives from near still air. A ``U_min``
         below the data raises unless ``extrapolate`` is true.
     n_grid : int, optional
-        Number of wind speeds in the bracketing sweep.
+        Number of wind speeds in the bracketing sweep (over the default range; a
+        ``U_max`` more than twice beyond it adds steps of at most 5 % up to ``U_max``,
+        so that the branches are followed and the onset bracketed whatever ``U_max``).
     rtol : float, optional
         Relative tolerance on the critical wind speed.
     extrapolate : bool, optional
@@ -197,9 +199,15 @@ def eigen_flutter(
     pk = _PK(st, derivatives, rho, extrapolate)
     free = isinstance(derivatives, ExactDerivatives) or extrapolate
     U_lo, U_hi = _search_range(st, derivatives, U_min, U_max, free)
+    U_ref = U_hi
+    if U_max is not None:
+        try:  # the default range's end (a U_min above it: no default range to keep)
+            U_ref = _search_range(st, derivatives, U_min, None, free)[1]
+        except ValueError:
+            pass
     lam, qv = _from_still_air(pk, st, U_lo, free)
-    U, tracks, shapes = _follow_branches(pk, st, np.linspace(U_lo, U_hi, n_grid), lam, qv,
-                                         U_min is not None)
+    U, tracks, shapes = _follow_branches(pk, st, _sweep_grid(U_lo, U_hi, U_ref, n_grid), lam,
+                                         qv, U_min is not None)
     searched = (float(U[0]), float(U[-1])) if U.size else (float(U_lo), float(U_lo))
     sweep = _sweep_of(st, U, tracks)
     crossings = _first_crossings(tracks)
@@ -262,6 +270,26 @@ def _search_range(st, derivatives, U_min, U_max, free):
             )
         raise ValueError(f"U_max = {U_hi:g} m/s must exceed {where}")
     return U_lo, U_hi
+
+
+#: Largest ratio of consecutive wind speeds of the p-k sweep beyond the default range
+_SWEEP_RATIO = 1.05
+
+
+def _sweep_grid(U_lo: float, U_hi: float, U_ref: float, n_grid: int) -> np.ndarray:
+    """The wind speeds of the p-k sweep: ``n_grid`` evenly spaced from ``U_lo`` to ``U_hi``.
+
+    A ``U_max`` far above the default range's end ``U_ref`` would spread the points so
+    far apart that the branches cannot be followed from one to the next nor the first
+    crossing bracketed (1.1a with U_max = 1e6 m/s: a step of 2e4 m/s, and a divergence
+    at 90.5 m/s reported instead of the flutter at 77.5): where the even step is more
+    than twice the default range's, the sweep is the default range's ``n_grid`` points,
+    then steps of at most ``_SWEEP_RATIO`` (5 %) up to ``U_hi``.
+    """
+    if U_hi - U_lo <= 2.0 * (U_ref - U_lo) or U_ref <= U_lo:
+        return np.linspace(U_lo, U_hi, n_grid)
+    m = int(np.ceil(np.log(U_hi / U_ref) / np.log(_SWEEP_RATIO))) + 1
+    return np.concatenate([np.linspace(U_lo, U_ref, n_grid), np.geomspace(U_ref, U_hi, m)[1:]])
 
 
 def _from_still_air(pk, st, U_lo, free):
