@@ -71,9 +71,8 @@ def read_mode_shapes(path, convention: str, *, modes=None):
     BridgeCaseError
         (a :class:`ValueError`), one line naming the file: unknown convention label
         (listing the valid ones), missing columns, a mode whose nodes or positions differ
-        from the others', a NaN, a torsion column that looks like degrees (a mode whose
-        largest ``|rx|`` exceeds ``pi/2`` and its largest translation in m), a mode with
-        two frequencies.
+        from the others', a NaN, rotations that look like degrees in any mode of the
+        file (:func:`_check_radians`), a mode with two frequencies.
     """
     where = str(path)
     signs = _convention_signs(convention)
@@ -83,6 +82,8 @@ def read_mode_shapes(path, convention: str, *, modes=None):
         _fail(where, f"cannot be read: {err}")
     A = _numbers(where, text)
     numbers = np.unique(A[:, 4]).astype(int)
+    for m in numbers:  # every mode of the file, also those not kept: one unit per file
+        _check_radians(where, m, A[A[:, 4] == m])
     if modes is not None:
         wanted = [int(m) for m in modes]
         unknown = sorted(set(wanted) - set(numbers.tolist()))
@@ -151,9 +152,45 @@ def _frequency(where, m, rows: np.ndarray) -> float:
         _fail(where, f"mode {m} has several frequencies f_Hz {f.tolist()}")
     if f[0] <= 0:
         _fail(where, f"mode {m} has f_Hz = {f[0]:g}, must be > 0")
-    rx = rows[:, 9]  # columns in _CSV_COLUMNS order
-    rot, trans = np.abs(rx).max(), np.abs(rows[:, 6:9]).max()
-    if rot > math.pi / 2 and rot > trans:
-        _fail(where, f"mode {m} has |rx| up to {rot:.4g} (> pi/2, and more than its largest "
-                     f"translation {trans:.4g} m): rotations must be in radians, not degrees")
     return f[0]
+
+
+#: A bending rotation more than this many times the slope of its translation is taken
+#: for degrees (radians give about 1, degrees 57.3; the slope is a difference on the nodes)
+_SLOPE_RATIO = 10.0
+
+
+def _check_radians(where, m, rows: np.ndarray) -> None:
+    """Refuse mode ``m``'s rotation columns where they look like degrees.
+
+    Two criteria, on every mode of the file (an exporter writes one unit for all):
+
+    * magnitude: a rotation column (``rx``, ``ry``, ``rz``) whose largest value exceeds
+      ``pi/2`` (90 degrees in radians) and the mode's largest translation in m;
+    * kinematics: the bending rotations are the slopes of the translations along the
+      span (``ry = -duz/dx``, ``rz = duy/dx`` for a deck along x), so a largest ``|ry|``
+      (``|rz|``) more than :data:`_SLOPE_RATIO` times the largest ``|duz/dx|``
+      (``|duy/dx|``) is in degrees, whatever the mode's normalisation and whether or
+      not it twists (a lateral or vertical mode's small ``rx`` escapes the first).
+
+    A file that leaves ``ry`` and ``rz`` zero can only be judged by the first.
+    """
+    rows = rows[np.argsort(rows[:, 0], kind="stable")]
+    rot = np.abs(rows[:, 9:12]).max(axis=0)  # rx, ry, rz (columns in _CSV_COLUMNS order)
+    trans = np.abs(rows[:, 6:9]).max()
+    for name, r in zip(("rx", "ry", "rz"), rot):
+        if r > math.pi / 2 and r > trans:
+            _fail(where, f"mode {m} has |{name}| up to {r:.4g} (> pi/2, and more than its "
+                         f"largest translation {trans:.4g} m): rotations must be in radians, "
+                         f"not degrees (every mode of the file is checked)")
+    x = rows[:, 1]
+    if x.size < 3 or np.any(np.diff(x) <= 0):
+        return  # positions are refused later with their own message
+    for name, r, u in (("ry", rot[1], "uz"), ("rz", rot[2], "uy")):
+        slope = float(np.abs(np.gradient(rows[:, _CSV_COLUMNS.index(u)], x)).max())
+        if r > 0 and r > _SLOPE_RATIO * slope:
+            _fail(where, f"mode {m} has |{name}| up to {r:.4g}, "
+                         f"{r / slope if slope else float('inf'):.3g} times the largest slope "
+                         f"|d{u}/dx| = {slope:.3g} of its {u}: a bending rotation is that "
+                         f"slope (about 1 times it in radians, 57.3 in degrees), so the "
+                         f"rotations are in degrees; give them in radians")

@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
         files.append(batch.figure(fig_mode, out / "mode.png", dpi=120))
     data = {
         "case": case.name, "file": str(case.path), "rho": args.rho or case.rho,
-        "results": [result_dict(r) for r in results], "units": RESULT_UNITS,
+        "results": [result_dict(r, case) for r in results], "units": RESULT_UNITS,
     }
     if args.damping is not None:
         data["damping"] = args.damping
@@ -144,7 +144,10 @@ def _sweep_csv(results) -> str:
 
 
 def _summary(case, results) -> list[str]:
-    """The lines printed: each method's onset, and state space against p-k."""
+    """The lines printed: each method's onset (and whether it lies outside the measured
+    derivatives), and state space against p-k."""
+    from ..workflows.flutter import outside_measured
+
     lines = [f"{case.name}: {case.description}" if case.description else case.name]
     for r in results:
         searched = f"(searched U = {r.U_range[0]:.4g} to {r.U_range[1]:.4g} m/s)"
@@ -153,6 +156,10 @@ def _summary(case, results) -> list[str]:
                 if r.kind == "flutter" else "the structure"
             lines.append(f"  {r.method:<12} {r.kind} of {what} at U = "
                          f"{r.U:.3f} m/s, f = {r.f:.3f} Hz, U/(fB) = {r.U_red:.3f} {searched}")
+            if outside_measured(case, r):
+                lo, hi = case.bridge.measured_range
+                lines.append(f"  {'':<12} outside the measured U/(fB) {lo:g}-{hi:g} of the "
+                             f"derivatives: extrapolated, not supported by the data")
         else:
             lines.append(f"  {r.method:<12} {r.message} {searched}")
     ss = [r for r in results if r.method == "state-space" and r.found]

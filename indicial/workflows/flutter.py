@@ -69,8 +69,13 @@ def json_number(x):
     return None if x is None or not np.isfinite(x) else float(x)
 
 
-def result_dict(r) -> dict:
-    """A :class:`~indicial.analysis.flutter.FlutterResult` as ``flutter.json`` holds it."""
+def result_dict(r, case=None) -> dict:
+    """A :class:`~indicial.analysis.flutter.FlutterResult` as ``flutter.json`` holds it.
+
+    With the ``case`` of a bridge with measured derivatives, also ``measured_U_red``
+    (their range) and ``outside_measured`` (whether the onset lies outside it,
+    :func:`outside_measured`).
+    """
     d = {
         "method": r.method, "found": r.found, "U": json_number(r.U), "f": json_number(r.f),
         "U_red": json_number(r.U_red), "kind": r.kind, "branch": r.branch,
@@ -79,7 +84,56 @@ def result_dict(r) -> dict:
     }
     if r.participation is not None:
         d["participation"] = {b: float(p) for b, p in zip(r.sweep.branches, r.participation)}
+    measured = _measured_range(case)
+    if measured is not None:
+        d["measured_U_red"] = list(measured)
+        d["outside_measured"] = outside_measured(case, r) is not None
     return d
+
+
+def _measured_range(case):
+    """The reduced velocities a case's derivatives were measured at, or None."""
+    bridge = getattr(case, "bridge", None)
+    return None if bridge is None else bridge.measured_range
+
+
+def outside_measured(case, r) -> str | None:
+    """A sentence when a found onset lies outside the reduced velocities at which the
+    case's derivatives were measured (``measured_range`` of a bridge case), else None.
+
+    Outside that range the derivatives are the table's extrapolation (a padded Polimi
+    table holds its end values out to the ``pad`` range) and a fitted load model its own
+    continuation: an onset there rests on no data (iabse-2a's BB3 table cut to
+    ``V* <= 3``, padding kept: flutter at ``U_red = 9.7``). A divergence is the
+    ``U_red -> inf`` limit, outside any measured range.
+    """
+    measured = _measured_range(case)
+    if measured is None or not r.found or r.U_red is None:
+        return None
+    lo, hi = measured
+    if lo * (1 - 1e-9) <= r.U_red <= hi * (1 + 1e-9):
+        return None
+    at = ("the U_red -> inf limit" if not np.isfinite(r.U_red)
+          else f"U_red = U/(f B) = {r.U_red:.4g}")
+    return (f"{r.method}: the {r.kind} onset at U = {r.U:.4g} m/s lies at {at}, outside the "
+            f"reduced velocities the derivatives were measured at (U_red {lo:g}-{hi:g}): "
+            f"there they are extrapolated (held end values, padding, or the fitted model's "
+            f"continuation), so the data do not support this onset")
+
+
+def _flag_outside(case, r):
+    """``r``, with an :class:`~indicial.AccuracyWarning` and a note in its message when
+    its onset lies outside the measured reduced velocities (:func:`outside_measured`)."""
+    import dataclasses
+    import warnings
+
+    from .._support.checks import AccuracyWarning
+
+    note = outside_measured(case, r)
+    if note is None:
+        return r
+    warnings.warn(note, AccuracyWarning, stacklevel=3)
+    return dataclasses.replace(r, message=f"{r.message}; {note}")
 
 
 def flutter_method(case, method: str | None = None) -> str:
@@ -138,6 +192,13 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
     Returns
     -------
     list of FlutterResult
+        An onset outside the measured reduced velocities of the derivatives carries
+        a note in its ``message`` (:func:`outside_measured`).
+
+    Warns
+    -----
+    AccuracyWarning
+        For each onset outside the measured reduced velocities.
 
     Raises
     ------
@@ -161,7 +222,7 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
         results.append(_state_space(case, st, rho, U_max, n_grid, say))
     if method in ("p-k", "both"):
         results.append(_p_k(case, st, rho, U_max, n_grid, say))
-    return results
+    return [_flag_outside(case, r) for r in results]
 
 
 def _state_space(case, st, rho, U_max, n_grid, say):
