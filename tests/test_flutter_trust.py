@@ -125,3 +125,29 @@ def test_degrees_in_the_rotations_of_any_mode_are_refused(tmp_path):
     with pytest.raises(BridgeCaseError, match=r"mode 1 has \|rz\| up to .*57\.3 times the "
                                               r"largest slope \|duy/dx\|"):
         read_mode_shapes(_mode_csv(tmp_path, slopes(180 / np.pi)), "library")
+
+
+# --------------------------------------------------------------------------- item 22
+
+
+def test_bridge_default_search_range_comes_from_the_torsion_mode_and_the_data():
+    from indicial.cases.bridges import shipped_bridge_cases
+    from indicial.workflows.flutter import default_U_max
+
+    # flutterbridge-2: 30 f_max B was 2,455 m/s (f_max = 6.65 Hz, the sixth torsional
+    # mode); 30 f_t B with its first torsional mode (1.22 Hz) is 450 m/s, onset 140.6
+    case = read_case("flutterbridge-2")
+    U_max = default_U_max(case, case.section)
+    assert U_max == pytest.approx(30 * 1.2200 * 12.3, rel=1e-3)
+    (r,) = flutter_case(case)
+    assert r.found and r.U == pytest.approx(140.6, abs=0.1) and r.U_range[1] == U_max
+    assert U_max < 4 * r.U
+    # every shipped bridge's published onset lies well inside its default range (the
+    # searches themselves: tests/test_cli_bridge.py, test_bridges.py, test_iabse.py)
+    for name in shipped_bridge_cases():
+        case = read_case(name)
+        published = case.bridge.published["flutter_speed"]
+        assert 1.5 * published < default_U_max(case, case.section) < 6 * published, name
+    # measured derivatives: twice their highest U_red (17) on the torsional mode 9
+    case = read_case("iabse-2a")
+    assert default_U_max(case, case.section) == pytest.approx(2 * 17 * 0.2783 * 31, rel=2e-3)

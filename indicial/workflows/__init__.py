@@ -32,6 +32,8 @@ _NAMES = {
     "flutter_method": "flutter",
     "flutter_structure": "flutter",
     "result_dict": "flutter",
+    "default_U_max": "flutter",
+    "outside_measured": "flutter",
     "eigen_frequencies": "simulate",
     "eigen_modes": "simulate",
     "response_psd": "simulate",

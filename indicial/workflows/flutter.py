@@ -48,6 +48,42 @@ def flutter_structure(case, damping=None, modes=None):
     return st
 
 
+#: Reduced velocity ``U / (f_t B)`` on the lowest torsional mode up to which a bridge's
+#: default search goes when its derivatives are formulas (bridge decks flutter at 3-15)
+BRIDGE_U_RED = 30.0
+#: The default search of a bridge with measured derivatives goes this many times beyond
+#: their highest reduced velocity (so an onset just outside the data is found, and
+#: flagged, :func:`outside_measured`)
+DATA_MARGIN = 2.0
+
+
+def default_U_max(case, structure) -> float:
+    """The default top of a case's flutter search [m/s], from the structure and the data.
+
+    A section (one strip): ``30 f_max B``, its torsional frequency being its highest. A
+    bridge: ``U_red_top f_t B`` with ``f_t`` the lowest frequency of a torsional mode
+    (one whose deck-edge torsion ``alpha B / 2`` carries most of its motion, else the
+    highest frequency) and ``U_red_top`` = :data:`DATA_MARGIN` times the highest measured
+    reduced velocity, or :data:`BRIDGE_U_RED` for formulas. ``30 f_max B`` with the
+    highest of many modes went far beyond any onset (flutterbridge-2: 2,455 m/s,
+    onset 140.6; now 450 m/s).
+    """
+    from ..analysis.flutter_results import _default_U_max
+    from ..structure.modal import as_structure
+
+    st = as_structure(structure)
+    if st.n_nodes <= 1:
+        return _default_U_max(st)
+    f = np.abs(st.still_air()[0].imag) / (2 * np.pi)
+    edge = st.shapes[:, 2, :] * (st.B / 2)  # (n_nodes, N): torsion at the deck edge
+    motion = (st.shapes[:, :2, :] ** 2).sum(axis=(0, 1)) + (edge**2).sum(axis=0)
+    torsional = (edge**2).sum(axis=0) > 0.5 * motion
+    f_t = float(f[torsional].min()) if torsional.any() else float(f.max())
+    measured = _measured_range(case)
+    U_red_top = BRIDGE_U_RED if measured is None else DATA_MARGIN * measured[1]
+    return U_red_top * f_t * st.B
+
+
 def _lowest_frequency(structure) -> float:
     """The lowest still-air frequency [Hz] of a structure."""
     from ..structure.modal import as_structure
@@ -177,7 +213,8 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
         Default: the case's ``[flutter] method``, else state-space when the case has
         a model and p-k when it has only derivatives.
     U_max : float, optional
-        Upper end of the search [m/s].
+        Upper end of the search [m/s]; default the case's ``[flutter] U_max``, else
+        :func:`default_U_max`.
     n_grid : int, optional
         Number of wind speeds of the sweep.
     rho : float, optional
@@ -206,13 +243,12 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
         If the case cannot support the method (no model for state-space).
     """
     from .._support.memory import check_flutter
-    from ..analysis.flutter_results import _default_U_max
 
     where = case.path or case.name
     method = flutter_method(case, method)
     rho = case.rho if rho is None else rho
     st = flutter_structure(case, damping, modes)
-    U_max = U_max or case.flutter.get("U_max") or _default_U_max(st)
+    U_max = U_max or case.flutter.get("U_max") or default_U_max(case, st)
     n_from = "--n-grid" if n_grid else f"{where}: flutter.n_grid"
     n_grid = n_grid or case.flutter.get("n_grid") or (100 if case.bridge else 200)
     check_flutter(n_grid, name=n_from)
