@@ -71,7 +71,6 @@ from __future__ import annotations
 
 import math
 import time
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -79,6 +78,7 @@ import numpy as np
 from .._support import checks as _checks
 from ..aero.static import StaticCoefficients
 from ..structure.modal import _FORCE_ON_DOF, as_structure
+from . import accuracy as _accuracy
 from .admittance import (
     ADMITTANCES,
     _admittance_kind,
@@ -100,7 +100,6 @@ from .span import node_shapes, span_points
 from .turbulence import (
     COMPONENTS,
     Turbulence,
-    reduced_spectrum,
     coherent_products,
     scaled_matrices,
     simulate_wind,
@@ -139,81 +138,6 @@ def _grid_sizes(n_base, n_peak) -> tuple[int, int]:
                 f"grid from n_base = {GRID_MINIMUM[0]}, n_peak = {GRID_MINIMUM[1]} on)")
         out.append(n)
     return out[0], out[1]
-
-
-#: Steps per period of the highest in-wind natural frequency that the time method needs
-#: at least (``dt <= 1 / (10 f_max)``; the default is 20): with fewer, the simulated gusts
-#: stop near the mode (at ``1 / (2 dt)``) and the forces, linear between steps, lose the
-#: resonant response (IABSE 1.1a at 15 m/s, ``dt = 2`` s: torsion RMS 45 % low).
-STEPS_PER_PERIOD = 10
-
-
-def _check_step(dt: float, f_max: float, U: float) -> float:
-    """``dt`` of the time method, or a clear error if it does not resolve the modes."""
-    dt_max = 1.0 / (STEPS_PER_PERIOD * f_max)
-    if dt > dt_max * (1.0 + 1e-9):
-        raise ValueError(
-            f"dt = {dt:g} s does not resolve the modes: the highest in-wind natural "
-            f"frequency at U = {U:g} m/s is f_max = {f_max:.4g} Hz, and the largest step "
-            f"that resolves it is dt = 1/({STEPS_PER_PERIOD} f_max) = {dt_max:.4g} s (the "
-            f"default 1/(20 f_max) = {dt_max / 2:.4g} s); a coarser step drops the gusts "
-            f"above 1/(2 dt) = {0.5 / dt:.4g} Hz and filters the resonant forces, so the "
-            f"RMS comes out low")
-    return dt
-
-
-def _warn_step_bias(dt: float, f_max: float, bias: dict, se: dict) -> None:
-    """An :class:`~indicial.AccuracyWarning` when the step biases an RMS by more than
-    1 % and by more than the record's standard error."""
-    worst = max((k for k in bias if not k.startswith("q:")), key=lambda k: abs(bias[k]),
-                default=None)
-    if worst is None or abs(bias[worst]) <= max(0.01, se[worst]):
-        return
-    warnings.warn(
-        f"time method: dt = {dt:g} s biases the RMS of {worst} by {100 * bias[worst]:+.1f} % "
-        f"(more than the record's standard error, {100 * se[worst]:.1f} %): the highest "
-        f"in-wind frequency is f_max = {f_max:.4g} Hz; dt = 1/(20 f_max) = "
-        f"{1 / (20 * f_max):.4g} s keeps the bias within about 1 % (info['rms_step_bias'], "
-        f"info['rms_error'])", _checks.AccuracyWarning, stacklevel=3)
-
-
-#: Relative change of a spectral RMS on a grid twice as fine above which the answer is
-#: flagged (:class:`~indicial.AccuracyWarning`; IABSE 1.1a 1e-6 below its onset: 62 %).
-GRID_TOLERANCE = 0.01
-#: Share of a gust's variance below the band that a method may misrepresent before the
-#: answer is flagged (:meth:`Buffeting.gust_below_band`; IABSE 1.1a with ``Lw = 1e9`` m:
-#: all of it).
-BELOW_BAND_TOLERANCE = 0.01
-
-
-def _below(n, s) -> float:
-    """``integral_0^n[-1] s dn`` on a log grid ``n`` (``s`` flat below ``n[0]``)."""
-    return float(s[0] * n[0] + np.trapezoid(s * n, np.log(n)))
-
-
-def _warn_untrusted(method: str, U: float, info: dict) -> None:
-    """An :class:`~indicial.AccuracyWarning` for each check of ``info`` that fails."""
-    grid = {k: v for k, v in info.get("grid_error", {}).items() if not k.startswith("q:")}
-    worst = max(grid, key=grid.get, default=None)
-    if worst is not None and grid[worst] > GRID_TOLERANCE:
-        warnings.warn(
-            f"{method} at U = {U:g} m/s: the RMS of {worst} changes by "
-            f"{100 * grid[worst]:.3g} % on a grid twice as fine (more than "
-            f"{100 * GRID_TOLERANCE:g} %): a resonance is narrower than the grid resolves "
-            f"(close to the flutter onset?); the RMS cannot be trusted (info['grid_error'], "
-            f"info['rms_fine_grid']): the covariance method has no frequency grid, and "
-            f"Buffeting.spectral takes a finer one (n_base, n_peak)",
-            _checks.AccuracyWarning, stacklevel=4)
-    for comp, share in info.get("gust_below_band", {}).items():
-        if share > BELOW_BAND_TOLERANCE:
-            warnings.warn(
-                f"{method} at U = {U:g} m/s: the {comp} gusts' variance below the band is "
-                f"misrepresented by {share:.3g} times sigma_{comp}^2 (more than "
-                f"{BELOW_BAND_TOLERANCE:g}): the length scale puts the gusts below the "
-                f"band's lower edge, where the {method} method does not follow their "
-                f"spectrum; the RMS cannot be trusted (info['gust_below_band']): check the "
-                f"length scale, or give Buffeting.{method} a band reaching below the gusts' "
-                f"frequencies (about V / L / 100)", _checks.AccuracyWarning, stacklevel=4)
 
 
 # --------------------------------------------------------------------------- results
@@ -528,15 +452,15 @@ class Buffeting:
             Whether to check the answer (default): the RMS on a grid twice as fine
             (``info['grid_error']``, relative, per response; ``info['rms_fine_grid']``)
             and the gusts below the band (``info['gust_below_band']``,
-            :meth:`gust_below_band`).
+            :func:`~indicial.wind.accuracy.gust_below_band`).
 
         Warns
         -----
         AccuracyWarning
-            If the grid check moves an RMS by more than :data:`GRID_TOLERANCE` (close
+            If the grid check moves an RMS by more than :data:`~indicial.wind.accuracy.GRID_TOLERANCE` (close
             to the flutter onset a resonance is narrower than the grid resolves), or a
             gust's variance below the band is misrepresented by more than
-            :data:`BELOW_BAND_TOLERANCE` of it.
+            :data:`~indicial.wind.accuracy.BELOW_BAND_TOLERANCE` of it.
         """
         U = _checks.positive("U", U)
         n_base, n_peak = _grid_sizes(n_base, n_peak)
@@ -544,58 +468,11 @@ class Buffeting:
         Sff = self.load_psd(f, U)
         res = self._spectral_from(U, f, Sff, nodes, aerodynamics=aerodynamics)
         if _checks.flag("check", check):
-            res.info.update(self._grid_check(res, Sff, band, n_base, n_peak, nodes,
-                                             aerodynamics))
+            res.info.update(_accuracy.grid_check(self, res, Sff, band, n_base, n_peak, nodes,
+                                                 aerodynamics))
             res.info["gust_below_band"] = self.gust_below_band(U, "spectral", band)
-            _warn_untrusted("spectral", U, res.info)
+            _accuracy.warn_untrusted("spectral", U, res.info)
         return res
-
-    def _grid_check(self, res, Sff, band, n_base, n_peak, nodes, aerodynamics) -> dict:
-        """The spectral RMS on a grid twice as fine (``2 n_base``, ``2 n_peak``), the load
-        spectra interpolated (they are smooth; the resonances are in ``H``, computed
-        afresh): ``grid_error`` per response, ``|rms / rms_fine - 1|``."""
-        f2 = self.frequency_grid(res.U, band, 2 * n_base, 2 * n_peak)
-        flat = Sff.reshape(Sff.shape[0], -1)
-        S2 = np.stack([np.interp(f2, res.f, col) for col in flat.T], axis=-1)
-        H2 = self.frequency_response(f2, res.U, aerodynamics)
-        _, fine = self._rms_psd(f2, H2, S2.reshape((f2.size,) + Sff.shape[1:]), nodes)
-        return {"grid_error": {k: (abs(v / fine[k] - 1.0) if fine[k] > 0 else 0.0)
-                               for k, v in res.rms.items()},
-                "rms_fine_grid": fine}
-
-    def gust_below_band(self, U: float, method: str, band=None, *, tol: float = 0.02,
-                        max_order: int = 10) -> dict:
-        """The share of each gust's variance below the band that a method misrepresents.
-
-        Below the band's lower edge ``f_lo`` the spectral method has one trapezoid,
-        from ``f = 0`` to ``f_lo``, and the covariance method's filters, fitted over the
-        band, whatever their rational form gives: both are right while the gust
-        spectrum is flat there (``n = f_lo L / V`` well below the spectrum's knee at
-        about 0.1; about 1e-3 at the defaults), and far off for a length scale whose
-        gusts lie below the band (``L = 1e9`` m: the variance of the gusts, acting
-        quasi-statically, is left out or multiplied). Returned: gust component ->
-        ``|represented - exact| / sigma^2`` of the variance below ``f_lo``.
-        """
-        _checks.choice("method", method, ("spectral", "covariance"))
-        out = {}
-        for c, comp in enumerate(COMPONENTS):
-            if not self._E[c].any() or self.turbulence.intensity(comp) == 0.0:
-                continue
-            if method == "spectral":
-                lo = self.check_band(U, band)[0]
-            else:
-                lo = self._n_band(comp, U, band)[0] * U / self.turbulence.length(comp)
-            n_lo = lo * self.turbulence.length(comp) / U
-            n = np.geomspace(n_lo * 1e-12, n_lo, 1201)
-            exact = _below(n, reduced_spectrum(n, comp, self.turbulence.kind))
-            if method == "spectral":
-                ends = reduced_spectrum(np.array([0.0, n_lo]), comp, self.turbulence.kind)
-                given = 0.5 * float(ends.sum()) * n_lo
-            else:
-                given = _below(n, self._fit(comp, self._n_band(comp, U, band), tol,
-                                            max_order).magnitude2(n))
-            out[comp] = float(abs(given - exact))
-        return out
 
     def _spectral_from(self, U, f, Sff, nodes, method="spectral", info=None,
                        aerodynamics="model"):
@@ -738,14 +615,14 @@ class Buffeting:
             the band), ``coherence_error`` (of the coherence model, 0 for a section),
             ``coherence_ratio`` (its pole spacing), ``n_states`` (of the equivalent LTI
             system), ``n_channels``, ``filter_orders``, ``seconds_filters``;
-            ``gust_below_band`` (:meth:`gust_below_band`: ``filter_error`` holds over
+            ``gust_below_band`` (:func:`~indicial.wind.accuracy.gust_below_band`: ``filter_error`` holds over
             the band only, and the gusts of a long length scale lie below it).
 
         Warns
         -----
         AccuracyWarning
             If a gust's variance below the band is misrepresented by more than
-            :data:`BELOW_BAND_TOLERANCE` of it.
+            :data:`~indicial.wind.accuracy.BELOW_BAND_TOLERANCE` of it.
         """
         U = _checks.positive("U", U)
         A_ae = self._state_matrix(U)
@@ -771,7 +648,7 @@ class Buffeting:
                 "coherence_ratio": [m.ratio for m in models],
                 "gust_below_band": self.gust_below_band(U, "covariance", band, tol=tol,
                                                         max_order=max_order)}
-        _warn_untrusted("covariance", U, info)
+        _accuracy.warn_untrusted("covariance", U, info)
         return BuffetingResult("covariance", U, rms, info=info)
 
     def covariance_load_psd(self, f, U: float, *, band=None, tol: float = 0.02,
@@ -831,7 +708,7 @@ class Buffeting:
             Length of the recorded (and simulated-wind) record [s].
         dt : float, optional
             Time step [s]; default ``1 / (20 f_max)``, at most ``1 / (10 f_max)``
-            (:data:`STEPS_PER_PERIOD`; ``f_max`` the highest in-wind natural frequency).
+            (:data:`~indicial.wind.accuracy.STEPS_PER_PERIOD`; ``f_max`` the highest in-wind natural frequency).
         seed : int, optional
             Seed of the wind field (same seed, same result).
         discard : float, optional
@@ -847,7 +724,7 @@ class Buffeting:
             ``sqrt(integral S^2 df / duration) / (2 sigma^2)`` from the spectral PSD
             (the sampling error of one record of this length);
             ``info['rms_step_bias']``: the relative bias that the step gives
-            (:meth:`step_bias`); ``info['rms_error']``: both together (root sum of
+            (:func:`~indicial.wind.accuracy.step_bias`); ``info['rms_error']``: both together (root sum of
             squares), the relative error to expect of each RMS.
 
         Raises
@@ -869,7 +746,7 @@ class Buffeting:
         fr, decay = self.modal_frequencies(U)
         if dt is None:
             dt = 1.0 / (20.0 * fr.max())
-        dt = _check_step(_checks.positive("dt", dt), float(fr.max()), U)
+        dt = _accuracy.check_step(_checks.positive("dt", dt), float(fr.max()), U)
         if discard is None:
             discard = 5.0 / decay.min()
         discard = _checks.non_negative("discard", discard)
@@ -905,50 +782,27 @@ class Buffeting:
         info = {"rms_standard_error": se, "duration": duration, "dt": dt, "discard": discard,
                 "seed": seed, "spectral_rms": spec.rms, "rms_step_bias": bias,
                 "rms_error": {k: math.hypot(se[k], bias[k]) for k in se}}
-        _warn_step_bias(dt, float(fr.max()), bias, se)
+        _accuracy.warn_step_bias(dt, float(fr.max()), bias, se)
         return BuffetingResult("time", U, rms, f=fw, psd=psd, info=info)
 
     def _time_reference(self, U, nodes, dt):
         """The spectral result the time method is judged by, and the bias of its RMS
-        from the step ``dt`` (:meth:`step_bias`), on one frequency grid."""
+        from the step ``dt`` (:func:`~indicial.wind.accuracy.step_bias`), on one frequency grid."""
         f = self.frequency_grid(U, None)
         Sff = self.load_psd(f, U)
         spec = self._spectral_from(U, f, Sff, nodes)
-        return spec, self.step_bias(U, dt, nodes, _grid=(f, Sff, spec))
+        return spec, _accuracy.step_bias(self, U, dt, nodes, grid=(f, Sff, spec))
 
-    def step_bias(self, U: float, dt: float, nodes=None, *, _grid=None) -> dict:
-        """Relative bias of the time method's RMS that the step ``dt`` gives.
+    def step_bias(self, U: float, dt: float, nodes=None) -> dict:
+        """Relative bias of the time method's RMS that the step ``dt`` gives, per
+        response (:func:`indicial.wind.accuracy.step_bias`)."""
+        return _accuracy.step_bias(self, U, dt, nodes)
 
-        The simulated gusts stop at the Nyquist frequency ``1 / (2 dt)`` and the forces
-        are linear between steps (``hold="foh"``; the response of the linear forces is
-        exact): the record's load spectrum is the target folded about ``1 / (2 dt)``,
-        times ``sinc^4(f dt)`` (the linear interpolation's filter). Its response
-        variance on the spectral grid, against the spectral method's, gives the bias
-        ``sqrt(var_dt / var) - 1`` (about ``-(pi f dt)^2 / 3`` at a resonance ``f``:
-        -0.8 % at the default ``dt = 1 / (20 f_max)``, -3 % at ``1 / (10 f_max)``).
-        The record's sampling error comes on top (``rms_standard_error``).
-
-        Returns
-        -------
-        dict
-            Response name -> relative bias (negative: the step loses response).
-        """
-        U = _checks.positive("U", U)
-        dt = _checks.positive("dt", dt)
-        if _grid is None:
-            f = self.frequency_grid(U, None)
-            Sff = self.load_psd(f, U)
-            spec = self._spectral_from(U, f, Sff, nodes)
-        else:
-            f, Sff, spec = _grid
-        fold = np.abs(f - np.round(f * dt) / dt)
-        S = Sff.copy()
-        above = fold != f
-        if above.any():
-            S[above] = self.load_psd(fold[above], U)
-        S *= (np.sinc(f * dt) ** 4)[:, None, None]
-        _, rms = self._rms_psd(f, self.frequency_response(f, U), S, nodes)
-        return {k: (rms[k] / v - 1.0 if v > 0 else 0.0) for k, v in spec.rms.items()}
+    def gust_below_band(self, U: float, method: str, band=None, *, tol: float = 0.02,
+                        max_order: int = 10) -> dict:
+        """The share of each gust's variance below the band that ``method`` misrepresents
+        (:func:`indicial.wind.accuracy.gust_below_band`)."""
+        return _accuracy.gust_below_band(self, U, method, band, tol=tol, max_order=max_order)
 
     def run(self, U: float, method: str, nodes=None, **kwargs) -> BuffetingResult:
         """One of :meth:`spectral`, :meth:`covariance`, :meth:`time` by name."""
