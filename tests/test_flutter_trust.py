@@ -52,6 +52,7 @@ def test_onset_outside_the_measured_derivatives_is_flagged(tmp_path):
                                              r"\(U_red 1\.3-2\.2\)"):
         (r,) = flutter_case(case, "p-k", modes=[3, 9])
     assert "outside the reduced velocities the derivatives were measured at" in r.message
+    assert r.U_range[1] == pytest.approx(30 * 0.2783 * 31, rel=2e-3)  # 30 f_t B, not 2 x 2.2
     d = result_dict(r, case)
     assert d["outside_measured"] is True and d["measured_U_red"] == [1.3, 2.2]
     # the whole table: the onset lies inside, no warning (pytest turns one into an error)
@@ -148,6 +149,7 @@ def test_bridge_default_search_range_comes_from_the_torsion_mode_and_the_data():
         case = read_case(name)
         published = case.bridge.published["flutter_speed"]
         assert 1.5 * published < default_U_max(case, case.section) < 6 * published, name
-    # measured derivatives: twice their highest U_red (17) on the torsional mode 9
+    # measured derivatives: twice their highest U_red (17) on the torsional mode 9; a
+    # table cut short keeps 30 (its onset beyond the data is found, and flagged)
     case = read_case("iabse-2a")
     assert default_U_max(case, case.section) == pytest.approx(2 * 17 * 0.2783 * 31, rel=2e-3)

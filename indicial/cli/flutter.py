@@ -36,7 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="upper end of the search [m/s] (default: the case's, else "
                              "30 f_max B on a section, 30 f_t B on a bridge with f_t its "
                              "lowest torsional frequency, or twice the highest measured "
-                             "U_red times f_t B with measured derivatives)")
+                             "U_red times f_t B where that is more)")
     parser.add_argument("--n-grid", dest="n_grid", type=_options.count, default=None,
                         help="wind speeds of the sweep (default: the case's, else 200)")
     parser.add_argument("--rho", type=_options.positive, default=None,

@@ -51,9 +51,9 @@ def flutter_structure(case, damping=None, modes=None):
 #: Reduced velocity ``U / (f_t B)`` on the lowest torsional mode up to which a bridge's
 #: default search goes when its derivatives are formulas (bridge decks flutter at 3-15)
 BRIDGE_U_RED = 30.0
-#: The default search of a bridge with measured derivatives goes this many times beyond
-#: their highest reduced velocity (so an onset just outside the data is found, and
-#: flagged, :func:`outside_measured`)
+#: The default search of a bridge with measured derivatives goes at least this many
+#: times beyond their highest reduced velocity (so an onset just outside the data is
+#: found, and flagged, :func:`outside_measured`)
 DATA_MARGIN = 2.0
 
 
@@ -63,8 +63,10 @@ def default_U_max(case, structure) -> float:
     A section (one strip): ``30 f_max B``, its torsional frequency being its highest. A
     bridge: ``U_red_top f_t B`` with ``f_t`` the lowest frequency of a torsional mode
     (one whose deck-edge torsion ``alpha B / 2`` carries most of its motion, else the
-    highest frequency) and ``U_red_top`` = :data:`DATA_MARGIN` times the highest measured
-    reduced velocity, or :data:`BRIDGE_U_RED` for formulas. ``30 f_max B`` with the
+    highest frequency) and ``U_red_top`` = :data:`BRIDGE_U_RED` (30), or with measured
+    derivatives :data:`DATA_MARGIN` times their highest reduced velocity where that is
+    more (a search that stopped near short data would miss an onset beyond them, which
+    is found and flagged instead, :func:`outside_measured`). ``30 f_max B`` with the
     highest of many modes went far beyond any onset (flutterbridge-2: 2,455 m/s,
     onset 140.6; now 450 m/s).
     """
@@ -80,7 +82,8 @@ def default_U_max(case, structure) -> float:
     torsional = (edge**2).sum(axis=0) > 0.5 * motion
     f_t = float(f[torsional].min()) if torsional.any() else float(f.max())
     measured = _measured_range(case)
-    U_red_top = BRIDGE_U_RED if measured is None else DATA_MARGIN * measured[1]
+    U_red_top = BRIDGE_U_RED if measured is None else max(BRIDGE_U_RED,
+                                                          DATA_MARGIN * measured[1])
     return U_red_top * f_t * st.B
 
 
