@@ -78,6 +78,7 @@ import numpy as np
 from .._support import checks as _checks
 from ..aero.static import StaticCoefficients
 from ..structure.modal import _FORCE_ON_DOF, as_structure
+from . import accuracy as _accuracy
 from .admittance import (
     ADMITTANCES,
     _admittance_kind,
@@ -160,8 +161,10 @@ class BuffetingResult:
         Frequencies [Hz] and response name -> one-sided PSD [m^2/Hz or rad^2/Hz]
         (spectral and time methods).
     info : dict
-        Method details: ``filter_error``, ``coherence_error``, ``n_states`` (covariance);
-        ``rms_standard_error`` (relative, time); the grid size (spectral).
+        Method details: ``filter_error``, ``coherence_error``, ``n_states``,
+        ``gust_below_band`` (covariance); ``rms_standard_error``, ``rms_step_bias``,
+        ``rms_error`` (relative, time); the grid size, ``grid_error``,
+        ``rms_fine_grid`` and ``gust_below_band`` (spectral).
     """
 
     method: str
@@ -422,7 +425,8 @@ class Buffeting:
     # ------------------------------------------------------------------ methods
 
     def spectral(self, U: float, nodes=None, *, band=None, n_base: int = 400,
-                 n_peak: int = 201, aerodynamics: str = "model") -> BuffetingResult:
+                 n_peak: int = 201, aerodynamics: str = "model",
+                 check: bool = True) -> BuffetingResult:
         """RMS and PSD by the frequency-domain integral (module docstring).
 
         Parameters
@@ -444,11 +448,31 @@ class Buffeting:
             frequency-domain practice, e.g. the IABSE benchmark's): the difference is
             the load model's fit error in the response. The grid clusters its points
             at the model's poles either way.
+        check : bool
+            Whether to check the answer (default): the RMS on a grid twice as fine
+            (``info['grid_error']``, relative, per response; ``info['rms_fine_grid']``)
+            and the gusts below the band (``info['gust_below_band']``,
+            :func:`~indicial.wind.accuracy.gust_below_band`).
+
+        Warns
+        -----
+        AccuracyWarning
+            If the grid check moves an RMS by more than :data:`~indicial.wind.accuracy.GRID_TOLERANCE` (close
+            to the flutter onset a resonance is narrower than the grid resolves), or a
+            gust's variance below the band is misrepresented by more than
+            :data:`~indicial.wind.accuracy.BELOW_BAND_TOLERANCE` of it.
         """
         U = _checks.positive("U", U)
+        n_base, n_peak = _grid_sizes(n_base, n_peak)
         f = self.frequency_grid(U, band, n_base, n_peak)
         Sff = self.load_psd(f, U)
-        return self._spectral_from(U, f, Sff, nodes, aerodynamics=aerodynamics)
+        res = self._spectral_from(U, f, Sff, nodes, aerodynamics=aerodynamics)
+        if _checks.flag("check", check):
+            res.info.update(_accuracy.grid_check(self, res, Sff, band, n_base, n_peak, nodes,
+                                                 aerodynamics))
+            res.info["gust_below_band"] = self.gust_below_band(U, "spectral", band)
+            _accuracy.warn_untrusted("spectral", U, res.info)
+        return res
 
     def spectral_pair(self, U: float, nodes=None) -> tuple[BuffetingResult, BuffetingResult]:
         """:meth:`spectral` with the model and with the derivatives on one grid and one
@@ -462,16 +486,20 @@ class Buffeting:
 
     def _spectral_from(self, U, f, Sff, nodes, method="spectral", info=None,
                        aerodynamics="model"):
-        H = self.frequency_response(f, U, aerodynamics)
+        psd, rms = self._rms_psd(f, self.frequency_response(f, U, aerodynamics), Sff, nodes)
+        info = dict(info or {}, n_frequencies=int(f.size), band=(float(f[1]), float(f[-1])),
+                    aerodynamics=aerodynamics)
+        return BuffetingResult(method, U, rms, f=f, psd=psd, info=info)
+
+    def _rms_psd(self, f, H, Sff, nodes):
+        """Response PSDs and RMS (trapezoidal rule on ``f``) of ``S_qq = H S_ff H^*``."""
         Sqq = np.einsum("fij,fjk,flk->fil", H, Sff, H.conj()).real
         psd, rms = {}, {}
         for name, row in self._responses(nodes):
             s = np.einsum("i,fij,j->f", row, Sqq, row)
             psd[name] = s
             rms[name] = float(math.sqrt(max(np.trapezoid(s, f), 0.0)))
-        info = dict(info or {}, n_frequencies=int(f.size), band=(float(f[1]), float(f[-1])),
-                    aerodynamics=aerodynamics)
-        return BuffetingResult(method, U, rms, f=f, psd=psd, info=info)
+        return psd, rms
 
     # covariance ---------------------------------------------------------------
 
@@ -596,7 +624,15 @@ class Buffeting:
             ``info``: ``filter_error`` (largest relative PSD error of the filters over
             the band), ``coherence_error`` (of the coherence model, 0 for a section),
             ``coherence_ratio`` (its pole spacing), ``n_states`` (of the equivalent LTI
-            system), ``n_channels``, ``filter_orders``, ``seconds_filters``.
+            system), ``n_channels``, ``filter_orders``, ``seconds_filters``;
+            ``gust_below_band`` (:func:`~indicial.wind.accuracy.gust_below_band`: ``filter_error`` holds over
+            the band only, and the gusts of a long length scale lie below it).
+
+        Warns
+        -----
+        AccuracyWarning
+            If a gust's variance below the band is misrepresented by more than
+            :data:`~indicial.wind.accuracy.BELOW_BAND_TOLERANCE` of it.
         """
         U = _checks.positive("U", U)
         A_ae = self._state_matrix(U)
@@ -619,7 +655,10 @@ class Buffeting:
                 "n_states": int(A_ae.shape[0] + n_filter), "n_channels": len(channels),
                 "band": (lo, hi), "seconds_filters": t_fit,
                 "coherence_error": float(max((m.error for m in models), default=0.0)),
-                "coherence_ratio": [m.ratio for m in models]}
+                "coherence_ratio": [m.ratio for m in models],
+                "gust_below_band": self.gust_below_band(U, "covariance", band, tol=tol,
+                                                        max_order=max_order)}
+        _accuracy.warn_untrusted("covariance", U, info)
         return BuffetingResult("covariance", U, rms, info=info)
 
     def covariance_load_psd(self, f, U: float, *, band=None, tol: float = 0.02,
@@ -678,7 +717,8 @@ class Buffeting:
         duration : float
             Length of the recorded (and simulated-wind) record [s].
         dt : float, optional
-            Time step [s]; default ``1 / (20 f_max)``.
+            Time step [s]; default ``1 / (20 f_max)``, at most ``1 / (10 f_max)``
+            (:data:`~indicial.wind.accuracy.STEPS_PER_PERIOD`; ``f_max`` the highest in-wind natural frequency).
         seed : int, optional
             Seed of the wind field (same seed, same result).
         discard : float, optional
@@ -692,7 +732,20 @@ class Buffeting:
         BuffetingResult
             ``info['rms_standard_error']``: the relative standard error of each RMS,
             ``sqrt(integral S^2 df / duration) / (2 sigma^2)`` from the spectral PSD
-            (the sampling error of one record of this length).
+            (the sampling error of one record of this length);
+            ``info['rms_step_bias']``: the relative bias that the step gives
+            (:func:`~indicial.wind.accuracy.step_bias`); ``info['rms_error']``: both together (root sum of
+            squares), the relative error to expect of each RMS.
+
+        Raises
+        ------
+        ValueError
+            If ``dt > 1 / (10 f_max)``: the step does not resolve the modes.
+
+        Warns
+        -----
+        AccuracyWarning
+            If the step biases an RMS by more than 1 % and more than its standard error.
         """
         from scipy.signal import welch
 
@@ -703,7 +756,7 @@ class Buffeting:
         fr, decay = self.modal_frequencies(U)
         if dt is None:
             dt = 1.0 / (20.0 * fr.max())
-        dt = _checks.positive("dt", dt)
+        dt = _accuracy.check_step(_checks.positive("dt", dt), float(fr.max()), U)
         if discard is None:
             discard = 5.0 / decay.min()
         discard = _checks.non_negative("discard", discard)
@@ -725,7 +778,7 @@ class Buffeting:
         q = res.q[:, -n_t:]
         rms, psd = {}, {}
         nper = nperseg or max(n_t // 8, 16)
-        spec = self.spectral(U, nodes)
+        spec, bias = self._time_reference(U, nodes, dt)
         se = {}
         for name, row in self._responses(nodes):
             r = row @ q
@@ -737,8 +790,29 @@ class Buffeting:
             se[name] = float(math.sqrt(np.trapezoid(s**2, spec.f) / duration) / (2 * var)) \
                 if var > 0 else 0.0
         info = {"rms_standard_error": se, "duration": duration, "dt": dt, "discard": discard,
-                "seed": seed, "spectral_rms": spec.rms}
+                "seed": seed, "spectral_rms": spec.rms, "rms_step_bias": bias,
+                "rms_error": {k: math.hypot(se[k], bias[k]) for k in se}}
+        _accuracy.warn_step_bias(dt, float(fr.max()), bias, se)
         return BuffetingResult("time", U, rms, f=fw, psd=psd, info=info)
+
+    def _time_reference(self, U, nodes, dt):
+        """The spectral result the time method is judged by, and the bias of its RMS
+        from the step ``dt`` (:func:`~indicial.wind.accuracy.step_bias`), on one frequency grid."""
+        f = self.frequency_grid(U, None)
+        Sff = self.load_psd(f, U)
+        spec = self._spectral_from(U, f, Sff, nodes)
+        return spec, _accuracy.step_bias(self, U, dt, nodes, grid=(f, Sff, spec))
+
+    def step_bias(self, U: float, dt: float, nodes=None) -> dict:
+        """Relative bias of the time method's RMS that the step ``dt`` gives, per
+        response (:func:`indicial.wind.accuracy.step_bias`)."""
+        return _accuracy.step_bias(self, U, dt, nodes)
+
+    def gust_below_band(self, U: float, method: str, band=None, *, tol: float = 0.02,
+                        max_order: int = 10) -> dict:
+        """The share of each gust's variance below the band that ``method`` misrepresents
+        (:func:`indicial.wind.accuracy.gust_below_band`)."""
+        return _accuracy.gust_below_band(self, U, method, band, tol=tol, max_order=max_order)
 
     def run(self, U: float, method: str, nodes=None, **kwargs) -> BuffetingResult:
         """One of :meth:`spectral`, :meth:`covariance`, :meth:`time` by name."""

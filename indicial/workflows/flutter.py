@@ -43,6 +43,45 @@ def flutter_structure(case, damping=None, modes=None):
     return st
 
 
+#: Reduced velocity ``U / (f_t B)`` on the lowest torsional mode up to which a bridge's
+#: default search goes when its derivatives are formulas (bridge decks flutter at 3-15)
+BRIDGE_U_RED = 30.0
+#: The default search of a bridge with measured derivatives goes at least this many
+#: times beyond their highest reduced velocity (so an onset just outside the data is
+#: found, and flagged, :func:`outside_measured`)
+DATA_MARGIN = 2.0
+
+
+def default_U_max(case, structure) -> float:
+    """The default top of a case's flutter search [m/s], from the structure and the data.
+
+    A section (one strip): ``30 f_max B``, its torsional frequency being its highest. A
+    bridge: ``U_red_top f_t B`` with ``f_t`` the lowest frequency of a torsional mode
+    (one whose deck-edge torsion ``alpha B / 2`` carries most of its motion, else the
+    highest frequency) and ``U_red_top`` = :data:`BRIDGE_U_RED` (30), or with measured
+    derivatives :data:`DATA_MARGIN` times their highest reduced velocity where that is
+    more (a search that stopped near short data would miss an onset beyond them, which
+    is found and flagged instead, :func:`outside_measured`). ``30 f_max B`` with the
+    highest of many modes went far beyond any onset (flutterbridge-2: 2,455 m/s,
+    onset 140.6; now 450 m/s).
+    """
+    from ..analysis.flutter_results import _default_U_max
+    from ..structure.modal import as_structure
+
+    st = as_structure(structure)
+    if st.n_nodes <= 1:
+        return _default_U_max(st)
+    f = np.abs(st.still_air()[0].imag) / (2 * np.pi)
+    edge = st.shapes[:, 2, :] * (st.B / 2)  # (n_nodes, N): torsion at the deck edge
+    motion = (st.shapes[:, :2, :] ** 2).sum(axis=(0, 1)) + (edge**2).sum(axis=0)
+    torsional = (edge**2).sum(axis=0) > 0.5 * motion
+    f_t = float(f[torsional].min()) if torsional.any() else float(f.max())
+    measured = _measured_range(case)
+    U_red_top = BRIDGE_U_RED if measured is None else max(BRIDGE_U_RED,
+                                                          DATA_MARGIN * measured[1])
+    return U_red_top * f_t * st.B
+
+
 def _lowest_frequency(structure) -> float:
     """The lowest still-air frequency [Hz] of a structure."""
     from ..structure.modal import as_structure
@@ -64,8 +103,13 @@ def json_number(x):
     return None if x is None or not np.isfinite(x) else float(x)
 
 
-def result_dict(r) -> dict:
-    """A :class:`~indicial.analysis.flutter.FlutterResult` as ``flutter.json`` holds it."""
+def result_dict(r, case=None) -> dict:
+    """A :class:`~indicial.analysis.flutter.FlutterResult` as ``flutter.json`` holds it.
+
+    With the ``case`` of a bridge with measured derivatives, also ``measured_U_red``
+    (their range) and ``outside_measured`` (whether the onset lies outside it,
+    :func:`outside_measured`).
+    """
     d = {
         "method": r.method, "found": r.found, "U": json_number(r.U), "f": json_number(r.f),
         "U_red": json_number(r.U_red), "kind": r.kind, "branch": r.branch,
@@ -74,7 +118,56 @@ def result_dict(r) -> dict:
     }
     if r.participation is not None:
         d["participation"] = {b: float(p) for b, p in zip(r.sweep.branches, r.participation)}
+    measured = _measured_range(case)
+    if measured is not None:
+        d["measured_U_red"] = list(measured)
+        d["outside_measured"] = outside_measured(case, r) is not None
     return d
+
+
+def _measured_range(case):
+    """The reduced velocities a case's derivatives were measured at, or None."""
+    bridge = getattr(case, "bridge", None)
+    return None if bridge is None else bridge.measured_range
+
+
+def outside_measured(case, r) -> str | None:
+    """A sentence when a found onset lies outside the reduced velocities at which the
+    case's derivatives were measured (``measured_range`` of a bridge case), else None.
+
+    Outside that range the derivatives are the table's extrapolation (a padded Polimi
+    table holds its end values out to the ``pad`` range) and a fitted load model its own
+    continuation: an onset there rests on no data (iabse-2a's BB3 table cut to
+    ``V* <= 3``, padding kept: flutter at ``U_red = 9.7``). A divergence is the
+    ``U_red -> inf`` limit, outside any measured range.
+    """
+    measured = _measured_range(case)
+    if measured is None or not r.found or r.U_red is None:
+        return None
+    lo, hi = measured
+    if lo * (1 - 1e-9) <= r.U_red <= hi * (1 + 1e-9):
+        return None
+    at = ("the U_red -> inf limit" if not np.isfinite(r.U_red)
+          else f"U_red = U/(f B) = {r.U_red:.4g}")
+    return (f"{r.method}: the {r.kind} onset at U = {r.U:.4g} m/s lies at {at}, outside the "
+            f"reduced velocities the derivatives were measured at (U_red {lo:g}-{hi:g}): "
+            f"there they are extrapolated (held end values, padding, or the fitted model's "
+            f"continuation), so the data do not support this onset")
+
+
+def _flag_outside(case, r):
+    """``r``, with an :class:`~indicial.AccuracyWarning` and a note in its message when
+    its onset lies outside the measured reduced velocities (:func:`outside_measured`)."""
+    import dataclasses
+    import warnings
+
+    from .._support.checks import AccuracyWarning
+
+    note = outside_measured(case, r)
+    if note is None:
+        return r
+    warnings.warn(note, AccuracyWarning, stacklevel=3)
+    return dataclasses.replace(r, message=f"{r.message}; {note}")
 
 
 def flutter_method(case, method: str | None = None) -> str:
@@ -121,7 +214,8 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
         Default: the case's ``[flutter] method``, else state-space when the case has
         a model and p-k when it has only derivatives.
     U_max : float, optional
-        Upper end of the search [m/s].
+        Upper end of the search [m/s]; default the case's ``[flutter] U_max``, else
+        :func:`default_U_max`.
     n_grid : int, optional
         Number of wind speeds of the sweep.
     rho : float, optional
@@ -136,6 +230,13 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
     Returns
     -------
     list of FlutterResult
+        An onset outside the measured reduced velocities of the derivatives carries
+        a note in its ``message`` (:func:`outside_measured`).
+
+    Warns
+    -----
+    AccuracyWarning
+        For each onset outside the measured reduced velocities.
 
     Raises
     ------
@@ -143,13 +244,12 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
         If the case cannot support the method (no model for state-space).
     """
     from .._support.memory import check_flutter
-    from ..analysis.flutter_results import _default_U_max
 
     where = case.path or case.name
     method = flutter_method(case, method)
     rho = case.rho if rho is None else rho
     st = flutter_structure(case, damping, modes)
-    U_max = U_max or case.flutter.get("U_max") or _default_U_max(st)
+    U_max = U_max or case.flutter.get("U_max") or default_U_max(case, st)
     n_from = "--n-grid" if n_grid else f"{where}: flutter.n_grid"
     n_grid = n_grid or case.flutter.get("n_grid") or (100 if case.bridge else 200)
     check_flutter(n_grid, name=n_from)
@@ -162,7 +262,7 @@ def flutter_case(case, method: str | None = None, U_max: float | None = None,
         results.append(_state_space(case, st, rho, U_max, n_grid, say, own))
     if method in ("p-k", "both"):
         results.append(_p_k(case, st, rho, U_max, n_grid, say))
-    return results
+    return [_flag_outside(case, r) for r in results]
 
 
 def _state_space(case, st, rho, U_max, n_grid, say, own=True):
