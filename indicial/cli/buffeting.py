@@ -111,6 +111,11 @@ def run(args) -> int:
         from ..aero.functions import kuessner
 
         admittance = kuessner()
+    from ..cases.bridges import read_bridge_case
+
+    # --nodes checked on the structure before the load model is identified (seconds on a
+    # bridge) and before --out is made
+    _check_nodes(args, read_bridge_case(args.case).structure)
     bc = read_buffeting_case(args.case, admittance=admittance, turbulence=overrides)
     buf = bc.buffeting
     if bc.identification is not None:
@@ -118,7 +123,8 @@ def run(args) -> int:
                          "checks:\n" + bc.identification.report())
     # the output folder is claimed before any work: an earlier result is kept unless
     # --force, as for every command (indicial._support.files.claim)
-    nodes = _nodes(args, buf)
+    nodes = args.nodes if args.nodes is not None else (
+        None if buf.nodes is None else list(buf.nodes))  # else the case's own positions
     out = _output.claim(args, OUTPUTS, _output.case_folder("buffeting", args.case),
                         "buffeting")
     fit = self_excited(bc)
@@ -178,22 +184,21 @@ def self_excited(bc) -> dict:
             "line": f"{text}; worst misfit {100 * worst:.1f} % of a flutter derivative's RMS"}
 
 
-def _nodes(args, buf):
-    """The response positions: ``--nodes`` (checked before ``--out`` is made: positions
-    where the deck moves), else the case's own."""
+def _check_nodes(args, structure) -> None:
+    """``--nodes``: positions where the deck moves, and only for a bridge; else an error."""
+    from ..structure.modal import as_structure
     from ..wind.span import node_shapes
 
-    nodes = args.nodes
-    if buf.structure.n_nodes == 1 and nodes is not None:
+    if args.nodes is None:
+        return
+    structure = as_structure(structure)
+    if structure.n_nodes == 1:
         raise ValueError("--nodes: the case is a section (one strip); give --nodes only for "
                          "a bridge")
-    if nodes is None:
-        return None if buf.nodes is None else list(buf.nodes)
     try:
-        node_shapes(buf.structure, nodes)
+        node_shapes(structure, args.nodes)
     except ValueError as err:
-        raise ValueError(f"--nodes {' '.join(nodes)}: {err}") from None
-    return nodes
+        raise ValueError(f"--nodes {' '.join(args.nodes)}: {err}") from None
 
 
 #: units of the numbers in buffeting.json
