@@ -70,21 +70,55 @@ class _Stopped(KeyboardInterrupt):
 
 
 def _stop(signum, frame):
-    from .._support import files as _files
-
-    if _files.holding():  # files are being put in place: stop when they all are
-        _files.defer(signum)
+    # No import here: a signal that comes while indicial._support.files is itself being
+    # imported would find it partially initialised (an AttributeError and a traceback
+    # instead of the quiet stop); a module not yet (fully) imported holds no files.
+    files = sys.modules.get("indicial._support.files")
+    holding = getattr(files, "holding", None)
+    if holding is not None and hasattr(files, "defer") and holding():
+        files.defer(signum)  # files are being put in place: stop when they all are
         return
     if signum == signal.SIGINT:
         raise KeyboardInterrupt
     raise _Stopped(signum)
 
 
-@contextlib.contextmanager
-def _signals_as_interrupts():
-    """SIGINT raises KeyboardInterrupt, SIGTERM and SIGHUP :class:`_Stopped` (one too),
-    while inside; none of them while output files are put in place."""
+_SIGNALS = tuple(sig for sig in (signal.SIGINT, getattr(signal, "SIGTERM", None),
+                                   getattr(signal, "SIGHUP", None)) if sig is not None)
+
+
+def _exit_now(signum, frame):
+    """A signal after the run (the console script's last moments): the status it asks for,
+    no traceback."""
+    import os
+
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    os._exit(128 + signum)
+
+
+def _set_handlers(handler) -> dict:
+    """``handler`` for SIGINT, SIGTERM and SIGHUP; returns the ones replaced (none
+    outside the main thread, where signals cannot be handled)."""
     previous = {}
+    for sig in _SIGNALS:
+        try:
+            previous[sig] = signal.signal(sig, handler)
+        except (ValueError, OSError):  # not the main thread
+            pass
+    return previous
+
+
+@contextlib.contextmanager
+def _signals_as_interrupts(restore: bool = True):
+    """SIGINT raises KeyboardInterrupt, SIGTERM and SIGHUP :class:`_Stopped` (one too),
+    while inside; none of them while output files are put in place.
+
+    With ``restore=False`` (the console script) the handlers are not given back on
+    the way out: a signal after the run exits at once with ``128 + signum``
+    (:func:`_exit_now`) rather than with a traceback of the interpreter's shutdown.
+    """
     hook = sys.unraisablehook
 
     def unraisable(info):
@@ -101,20 +135,13 @@ def _signals_as_interrupts():
         hook(info)
 
     sys.unraisablehook = unraisable
-    for sig in (signal.SIGINT, getattr(signal, "SIGTERM", None),
-                getattr(signal, "SIGHUP", None)):
-        if sig is None:
-            continue
-        try:
-            previous[sig] = signal.signal(sig, _stop)
-        except (ValueError, OSError):  # not the main thread
-            pass
+    previous = _set_handlers(_stop)
     try:
         yield
     finally:
         sys.unraisablehook = hook
         for sig, handler in previous.items():
-            signal.signal(sig, handler)
+            signal.signal(sig, handler if restore else _exit_now)
 
 
 @contextlib.contextmanager
@@ -136,21 +163,32 @@ def _one_line_warnings(prog: str):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
-    argv = list(sys.argv[1:] if argv is None else argv)
-    prog = f"indicial {argv[0]}" if argv and argv[0] in COMMANDS else "indicial"
-    # The signals are handled from the start: a Ctrl-C or SIGTERM while NumPy and
-    # python-control are imported ends as quietly as one during the run.
-    try:
-        with _signals_as_interrupts():
+    """Run the command line; returns the exit status.
+
+    The signals are handled before anything else is done (this module imports only
+    the standard library's light modules; NumPy, SciPy and python-control come with
+    the command's module): a SIGINT, SIGTERM or SIGHUP at any moment from here on ends
+    with one line and the status ``128 + signum`` (130, 143, 129), never a traceback;
+    as the console script (``argv`` None) also one that comes after the run. Before
+    this function runs, only the interpreter's own start-up and the import of this
+    small package are exposed.
+    """
+    console = argv is None
+    with _signals_as_interrupts(restore=not console):
+        prog = "indicial"
+        try:
+            argv = list(sys.argv[1:] if argv is None else argv)
+            prog = f"indicial {argv[0]}" if argv and argv[0] in COMMANDS else "indicial"
             return _main(argv, prog)
-    except _Stopped as stop:
-        print(f"{prog}: stopped by signal {stop.signum}; no output was half-written",
-              file=sys.stderr)
-        return 128 + stop.signum
-    except KeyboardInterrupt:
-        print(f"{prog}: interrupted; no output was half-written", file=sys.stderr)
-        return 130
+        except KeyboardInterrupt as stop:  # Ctrl-C, or a _Stopped of SIGTERM or SIGHUP
+            _set_handlers(signal.SIG_IGN)  # stopping already: a second signal is ignored
+            signum = getattr(stop, "signum", signal.SIGINT)
+            if signum == signal.SIGINT:
+                print(f"{prog}: interrupted; no output was half-written", file=sys.stderr)
+            else:
+                print(f"{prog}: stopped by signal {signum}; no output was half-written",
+                      file=sys.stderr)
+            return 128 + signum
 
 
 def _main(argv: list[str], prog: str) -> int:
