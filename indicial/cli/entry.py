@@ -78,9 +78,53 @@ def _stop(signum, frame):
     if holding is not None and hasattr(files, "defer") and holding():
         files.defer(signum)  # files are being put in place: stop when they all are
         return
+    _RECEIVED.append(signum)
+    _again(signum)
     if signum == signal.SIGINT:
         raise KeyboardInterrupt
     raise _Stopped(signum)
+
+
+#: The signals received during the current :func:`main`: an error raised after one is
+#: the signal's doing (a C extension's import turns the interrupt into an ImportError).
+_RECEIVED: list[int] = []
+#: The pending re-deliveries of :func:`_again`, cleared (disarmed) when main ends.
+_PENDING: list = []
+_PENDING_LOCK = __import__("threading").Lock()
+#: Seconds after which a signal whose interrupt was swallowed is delivered again.
+AGAIN = 0.25
+
+
+def _again(signum: int) -> None:
+    """Deliver ``signum`` again in :data:`AGAIN` seconds unless main has ended by then.
+
+    The interrupt a handler raises can be swallowed: ``try: import x except
+    ImportError`` around an import it interrupted, a C extension that clears it. The run
+    would go on as if no signal had come; delivered again, it stops at the next chance.
+    """
+    import os
+    import threading
+
+    def fire():
+        with _PENDING_LOCK:
+            if timer in _PENDING:
+                _PENDING.remove(timer)
+                os.kill(os.getpid(), signum)
+
+    timer = threading.Timer(AGAIN, fire)
+    timer.daemon = True
+    with _PENDING_LOCK:
+        _PENDING.append(timer)
+    timer.start()
+
+
+def _disarm() -> None:
+    """Cancel the pending re-deliveries and forget the signals received."""
+    with _PENDING_LOCK:
+        for timer in _PENDING:
+            timer.cancel()
+        _PENDING.clear()
+    _RECEIVED.clear()
 
 
 _SIGNALS = tuple(sig for sig in (signal.SIGINT, getattr(signal, "SIGTERM", None),
@@ -174,21 +218,29 @@ def main(argv: list[str] | None = None) -> int:
     small package are exposed.
     """
     console = argv is None
+    _disarm()
     with _signals_as_interrupts(restore=not console):
         prog = "indicial"
         try:
             argv = list(sys.argv[1:] if argv is None else argv)
             prog = f"indicial {argv[0]}" if argv and argv[0] in COMMANDS else "indicial"
             return _main(argv, prog)
-        except KeyboardInterrupt as stop:  # Ctrl-C, or a _Stopped of SIGTERM or SIGHUP
+        except BaseException as err:  # noqa: B036 - an interrupt in any disguise
+            # Ctrl-C, a _Stopped of SIGTERM or SIGHUP, or an error raised because one
+            # came (an ImportError of an interrupted import)
+            if isinstance(err, SystemExit) or not (isinstance(err, KeyboardInterrupt)
+                                                   or _RECEIVED):
+                raise
             _set_handlers(signal.SIG_IGN)  # stopping already: a second signal is ignored
-            signum = getattr(stop, "signum", signal.SIGINT)
+            signum = getattr(err, "signum", None) or (_RECEIVED or [signal.SIGINT])[-1]
             if signum == signal.SIGINT:
                 print(f"{prog}: interrupted; no output was half-written", file=sys.stderr)
             else:
                 print(f"{prog}: stopped by signal {signum}; no output was half-written",
                       file=sys.stderr)
             return 128 + signum
+        finally:
+            _disarm()
 
 
 def _main(argv: list[str], prog: str) -> int:
@@ -209,17 +261,37 @@ def _main(argv: list[str], prog: str) -> int:
     try:  # run_scope: the output folders are released, and a failed run's removed
         with _one_line_warnings(prog), _files.run_scope():
             return int(module.run(args) or 0)
-    except (UserError, ValueError, OSError) as err:  # OSError: unwritable --out, disk full
+    except (UserError, ValueError, OSError, ArithmeticError, MemoryError):
+        if _RECEIVED:  # raised because a signal came: the signal's status, in main
+            raise
+        return _report(prog, sys.exc_info()[1])
+
+
+def _report(prog: str, err: BaseException) -> int:
+    """One line for a user error, overflow or lack of memory; status 2."""
+    if isinstance(err, (ValueError, OSError)):  # OSError: unwritable --out, disk full
         print(f"{prog}: error: {_one_line(err)}", file=sys.stderr)
         return 2
-    except ArithmeticError as err:  # OverflowError of a value like f_torsion = 1e200
+    if isinstance(err, ArithmeticError):  # OverflowError of a value like f_torsion = 1e200
         print(f"{prog}: error: the numbers overflow ({type(err).__name__}: {_one_line(err)}); "
               f"check the magnitudes of the case's values", file=sys.stderr)
         return 2
-    except MemoryError:
-        print(f"{prog}: error: out of memory; shorten the run (--t-end, --n-grid) or "
-              f"thin it (--keep-every)", file=sys.stderr)
-        return 2
+    command = prog.split(" ", 1)[-1]
+    hint = MEMORY_HINTS.get(command, "a smaller run")
+    print(f"{prog}: error: out of memory; {hint}", file=sys.stderr)
+    return 2
+
+
+#: What makes each command's run smaller, for the out-of-memory message (its own options)
+MEMORY_HINTS = {
+    "simulate": "shorten the run (--t-end), take a larger step (--dt) or thin it "
+                "(--keep-every)",
+    "flutter": "sweep fewer wind speeds (--n-grid)",
+    "buffeting": "shorten the record (--duration) or take a larger step (--dt) of the "
+                 "time method, or use --method spectral,covariance",
+    "study": "run fewer samples (--samples, fewer --vary values)",
+    "bench": "give shorter runs (--lengths, --stream-steps, --convergence-t-end)",
+}
 
 
 def _one_line(err: BaseException) -> str:
