@@ -18,7 +18,8 @@ Where it runs:
 
 Samples are sent in batches (a few per worker) so that Dask's per-task overhead is
 paid per batch, not per sample. Dask is an optional extra: ``pip install
-'indicial[dask]'``.
+'indicial[dask]'``. The workers of the local ``processes`` scheduler end with the
+study's process, even one killed with SIGKILL (:mod:`indicial._support.orphans`).
 
 Analyses (:data:`ANALYSES`) are built from a case by a factory
 ``factory(case, fixed) -> analysis``; ``"flutter"`` gives the flutter onset exactly
@@ -494,7 +495,13 @@ def _run_local_dask(analysis, batches, kind, say, total):
         tasks.append(t)
     options = {"scheduler": kind}
     if kind == "processes":
+        import functools
+
+        from .._support.orphans import die_with_parent
+
+        # each worker ends with this process, even one killed with SIGKILL
         options["num_workers"] = _workers()
+        options["initializer"] = functools.partial(die_with_parent, os.getpid())
     with Callback(posttask=posttask):
         out = dask.compute(*tasks, **options)
     return [row for part in out for row in part], f"dask-{kind}"
