@@ -92,3 +92,94 @@ def test_flutter_grid_cap():
     _memory.check_flutter(20_000)
     with pytest.raises(_memory.MemoryBudgetError, match=r"n_grid = 3e\+08 wind speeds"):
         _memory.check_flutter(3e8)
+
+
+# ----------------------------------------------- buffeting time method, study (issue 21 item 13)
+
+
+@pytest.fixture
+def tiny_budget(monkeypatch):
+    """A budget of 64 MiB: the checks' answers without runs of gigabytes."""
+    monkeypatch.setattr(_memory, "budget", lambda: 64 * 2**20)
+
+
+def _section_buffeting():
+    from indicial.cases.buffeting import read_buffeting_case
+
+    return read_buffeting_case("iabse-1.1a").buffeting
+
+
+def test_time_buffeting_just_below_the_onset_is_refused_before_allocating(tiny_budget):
+    """Just below the onset the start-up thrown away (five decay times of the slowest
+    mode) is many records long: 3.67 GiB were allocated before; now refused at once."""
+    buf = _section_buffeting()
+    with pytest.raises(_memory.MemoryBudgetError,
+                       match=r"U = 76\.91 m/s .* times the record .* about .* MiB, above the "
+                             r"budget of 64 MiB: dt = .* s would fit.*a lower wind speed"):
+        buf.time(76.91, duration=3600.0)
+    buf.check_time(15.0, duration=60.0)  # a short record fits
+
+
+def test_time_buffeting_memory_counts_the_wind_field_and_the_response():
+    # the wind field: 48 bytes per sample and point; the response: 96 per step and mode
+    need = _memory.buffeting_time_bytes(1000, 3000, 10, 4)
+    assert need == 48 * 1000 * 10 + 96 * 3000 * 4 + _memory.RECURSIVE_CHUNK_BYTES
+
+
+def test_buffeting_command_names_its_own_options_and_makes_no_folder(tiny_budget, tmp_path,
+                                                                     capsys):
+    from indicial.cli.entry import main
+
+    out = tmp_path / "o"
+    status = main(["buffeting", "iabse-1.1a", "--U", "15", "76.91", "--method",
+                   "spectral,time", "--no-plot", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert status == 2
+    assert "U = 76.91 m/s" in err and "--dt " in err and "--method spectral,covariance" in err
+    assert not out.exists()  # refused before the folder is made and the first speed runs
+
+
+def test_study_of_3e8_samples_is_refused_before_drawing_them(tmp_path, capsys):
+    from indicial.cli.entry import main
+
+    out = tmp_path / "o"
+    t0 = time.perf_counter()
+    status = main(["study", "iabse-1.1a", "--sample", "rho=uniform:1.1:1.3", "--samples",
+                   "300000000", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert status == 2 and time.perf_counter() - t0 < 30  # (not drawn: 2.4 GB and more)
+    assert "--samples 300000000 = 3e+08 samples" in err and "run fewer --samples" in err
+    assert not out.exists()
+
+
+def test_study_grid_and_draws_are_counted_together(tiny_budget, tmp_path, capsys):
+    from indicial.cli.entry import main
+
+    status = main(["study", "iabse-1.1a", "--vary", "rho=1.1,1.2,1.3", "--sample",
+                   "damping=uniform:0.002:0.004", "--samples", "20000", "--out",
+                   str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert status == 2
+    assert "3 values of rho x --samples 20000 = 6e+04 samples" in err
+    assert "fewer --samples or fewer --vary values" in err
+
+
+def test_monte_carlo_refuses_a_table_too_large(tiny_budget):
+    from indicial.workflows.studies import monte_carlo
+
+    with pytest.raises(_memory.MemoryBudgetError, match=r"n = 1e\+06 samples"):
+        monte_carlo(10**6, 1, rho=("uniform", 1.1, 1.3))
+
+
+def test_out_of_memory_message_names_the_commands_own_options(monkeypatch, tmp_path, capsys):
+    from indicial.cli import study as study_cli
+    from indicial.cli.entry import main
+
+    def exhausted(args):
+        raise MemoryError
+
+    monkeypatch.setattr(study_cli, "study_samples", exhausted)
+    assert main(["study", "iabse-1.1a", "--vary", "rho=1.2", "--out",
+                 str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "out of memory" in err and "--samples" in err and "--keep-every" not in err

@@ -18,7 +18,15 @@ machine's physical memory. The costs per sample were measured with
   chunks are joined) plus one chunk of working memory;
 * history: about 500 bytes per step (states as Python tuples, the history of the
   convolution inputs, the memory integrals, the kept signals) plus the kernel,
-  ``2 x lags x n_in`` floats; and about 20 ns per step and lag of work.
+  ``2 x lags x n_in`` floats; and about 20 ns per step and lag of work;
+* buffeting, time method (:func:`check_buffeting_time`): the wind field, some 48
+  bytes per sample and load point (its Fourier amplitudes and series; 43-64
+  measured on IABSE 2a), and the response, some 96 bytes per simulated step and
+  modal coordinate (the forces repeated over the start-up, the recursive engine's
+  signals; 84 measured on IABSE 1.1a);
+* studies (:func:`check_study`): some 2 KiB per sample (its inputs, its row of
+  results, its lines of ``study.csv`` and ``study.json``; 1.94 KiB measured with the
+  flutter analysis's outputs and two inputs) and 200 bytes per further input.
 """
 
 from __future__ import annotations
@@ -37,6 +45,14 @@ HISTORY_BYTES_PER_STEP = 520
 #: History solver: the most ``steps x lags`` products of convolution a run may do
 #: (about 20 ns each on the machine it was measured on: 1e12 is some 6 hours).
 HISTORY_WORK_CAP = 1e12
+#: Buffeting, time method: bytes of the wind field per sample and load point.
+WIND_BYTES_PER_SAMPLE = 48
+#: Buffeting, time method: bytes of the response per simulated step and coordinate.
+BUFFETING_BYTES_PER_STEP = 96
+#: Studies: bytes per sample (inputs, results, its CSV and JSON lines) ...
+STUDY_BYTES_PER_SAMPLE = 2048
+#: ... and per input of a sample beyond two.
+STUDY_BYTES_PER_INPUT = 200
 #: Flutter sweeps: bytes per wind speed and per state squared (eigenvectors, complex)
 FLUTTER_BYTES_PER_STATE2 = 48
 #: Flutter sweeps: the most wind speeds a sweep may have.
@@ -212,3 +228,109 @@ def check_flutter(n_grid, n_states: int = 12, *, limit: int | None = None,
             f"about {gib(need)} of eigenvalues and vectors): a few hundred resolve the "
             f"damping curves, and the onset is refined between them anyway"
         )
+
+
+def buffeting_time_bytes(n_t: int, n_steps: int, n_points: int, n_coordinates: int) -> int:
+    """Memory of a time-method buffeting run: a wind record of ``n_t`` samples at
+    ``n_points`` load points, ``n_steps`` simulated steps (the record and the start-up)
+    of ``n_coordinates`` modal coordinates."""
+    return (WIND_BYTES_PER_SAMPLE * n_t * n_points
+            + BUFFETING_BYTES_PER_STEP * n_steps * n_coordinates + RECURSIVE_CHUNK_BYTES)
+
+
+def check_buffeting_time(U: float, duration: float, dt: float, discard: float,
+                         n_points: int, n_coordinates: int, *, limit: int | None = None,
+                         names: dict | None = None) -> None:
+    """Refuse a time-method buffeting run (:meth:`indicial.wind.buffeting.Buffeting.time`)
+    whose wind field and response would not fit in memory; nothing is allocated.
+
+    The run simulates the record (``duration / dt`` samples) repeated over the start-up
+    that is thrown away (``discard``, by default five decay times of the slowest
+    mode, which grows without bound towards the flutter onset). ``names`` gives how
+    ``duration``, ``dt``, ``discard``, ``method`` and ``points`` (fewer load points)
+    are set, for the message (the command line's options; ``None`` for one the caller
+    has no way to set); the defaults are the arguments of ``Buffeting``.
+
+    Examples
+    --------
+    >>> from indicial._support.memory import check_buffeting_time
+    >>> check_buffeting_time(15.0, 600.0, 0.05, 200.0, 1, 2)
+    >>> check_buffeting_time(15.0, 600.0, 0.05, 6e5, 1, 2, limit=2**27, names={
+    ...     "duration": "--duration ", "dt": "--dt ", "discard": None, "points": None,
+    ...     "method": "--method spectral or covariance"})
+    Traceback (most recent call last):
+    ...
+    indicial._support.memory.MemoryBudgetError: the time method at U = 15 m/s would simulate 1.2e+07 steps (1001 times the record of --duration 600 s at --dt 0.05 s, to discard a start-up of 6e+05 s, by default five decay times of the slowest mode, long near the flutter onset) of 2 modal coordinates with a wind field at 1 load points, about 2.18 GiB, above the budget of 128 MiB: --dt 1.15 s would fit (it must still resolve the modes), or a lower wind speed, or --method spectral or covariance, which need no start-up
+    """
+    names = {"duration": "duration = ", "dt": "dt = ", "discard": "discard",
+             "method": "the spectral or covariance method",
+             "points": "fewer points of the load integral (Buffeting(gauss=2, subdivide=1))", **(names or {})}
+    n_t = int(math.floor(duration / dt + 1e-6)) + 1
+    reps = int(math.ceil(discard / duration)) + 1
+    n_steps = n_t * reps
+    limit = budget() if limit is None else limit
+    need = buffeting_time_bytes(n_t, n_steps, n_points, n_coordinates)
+    if need <= limit:
+        return
+    room = max(limit - RECURSIVE_CHUNK_BYTES, 1)  # the memory goes as 1 / dt
+    dt_fit = dt * (need - RECURSIVE_CHUNK_BYTES) / room
+    ways = [f"{names['dt']}{dt_fit:.3g} s would fit (it must still resolve the modes)"
+            if names["dt"] else None]
+    wind = WIND_BYTES_PER_SAMPLE * n_t * n_points
+    if reps > 2:  # the start-up is the most of it
+        ways += [f"a shorter {names['discard']}" if names["discard"] else None,
+                 "a lower wind speed",
+                 f"{names['method']}, which need no start-up" if names["method"] else None]
+    else:
+        ways.append(f"a shorter record ({names['duration'].strip(' =')})"
+                    if names["duration"] else None)
+    if wind > need / 2 and names["points"]:
+        ways.append(names["points"])
+    dt_text = f"{names['dt'] or 'a step of '}{dt:.3g} s"
+    why = (", by default five decay times of the slowest mode, long near the flutter onset"
+           if reps > 2 else "")
+    raise MemoryBudgetError(
+        f"the time method at U = {U:g} m/s would simulate {n_steps:.3g} steps ({reps} "
+        f"times the record of {names['duration'] or ''}{duration:g} s at {dt_text}, to "
+        f"discard a start-up of {discard:.3g} s{why}) of {n_coordinates} modal "
+        f"coordinates with a wind field at {n_points} load points, about {gib(need)}, "
+        f"above the budget of {gib(limit)}: " + ", or ".join(w for w in ways if w)
+    )
+
+
+def study_bytes(n_samples: int, n_inputs: int = 1) -> int:
+    """Memory of a study's sample table of ``n_samples`` samples of ``n_inputs`` inputs."""
+    return n_samples * (STUDY_BYTES_PER_SAMPLE + STUDY_BYTES_PER_INPUT * max(n_inputs - 2, 0))
+
+
+def check_study(n_samples, n_inputs: int = 1, *, limit: int | None = None,
+                what: str = "n", fewer: str = "fewer samples") -> None:
+    """Refuse a study whose sample table (inputs, results, CSV and JSON) would not fit.
+
+    ``what`` says where the number of samples comes from and ``fewer`` how to have
+    fewer (the command line's options), for the message; nothing is allocated.
+
+    Examples
+    --------
+    >>> from indicial._support.memory import check_study
+    >>> check_study(1000, 2)
+    >>> check_study(300000000, 1, limit=2**32, what="--samples 300000000",
+    ...             fewer="run fewer --samples")
+    Traceback (most recent call last):
+    ...
+    indicial._support.memory.MemoryBudgetError: --samples 300000000 = 3e+08 samples would take about 572 GiB for the table of samples and results (with study.csv and study.json), above the budget of 4 GiB: at most 2.1e+06 samples fit; run fewer --samples, or split the study into runs of that size
+    """
+    try:
+        n = int(n_samples)
+    except (TypeError, ValueError, OverflowError):
+        return
+    limit = budget() if limit is None else limit
+    need = study_bytes(n, n_inputs)
+    if need <= limit:
+        return
+    fit = limit // study_bytes(1, n_inputs)
+    raise MemoryBudgetError(
+        f"{what} = {n:.3g} samples would take about {gib(need)} for the table of samples "
+        f"and results (with study.csv and study.json), above the budget of {gib(limit)}: "
+        f"at most {fit:.3g} samples fit; {fewer}, or split the study into runs of that size"
+    )

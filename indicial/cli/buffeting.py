@@ -117,6 +117,9 @@ def run(args) -> int:
     # the output folder is claimed before any work: an earlier result is kept unless
     # --force, as for every command (indicial._support.files.claim)
     nodes = _nodes(args, buf)
+    if "time" in args.method:  # memory estimated before the folder is made, any speed
+        for U in args.U:
+            buf.check_time(U, duration=args.duration, dt=args.dt, names=_TIME_OPTIONS)
     out = _output.claim(args, OUTPUTS, Path("indicial-output") / f"buffeting-{bc.name}",
                         "buffeting")
     results, psds = _run_all(args, buf, nodes)
@@ -133,6 +136,11 @@ def run(args) -> int:
     _output.finish(batch, out, "buffeting", _output.inputs(args, case_name=bc.name), started)
     print(f"wrote {', '.join(str(f) for f in written)}, {out / _files.MANIFEST}")
     return 0
+
+
+#: how the time method's run is set from the command line (its memory message)
+_TIME_OPTIONS = {"duration": "--duration ", "dt": "--dt ", "discard": None, "points": None,
+                 "method": "--method spectral,covariance"}
 
 
 def _nodes(args, buf):

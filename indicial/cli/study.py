@@ -95,13 +95,29 @@ def study_samples(args) -> list[dict]:
         raise UserError(f"{', '.join(dup)} given more than once")
     if not names:
         raise UserError("give at least one --vary NAME=V1,V2 or --sample NAME=DIST:P1:P2")
+    if args.sample and args.samples < 1:
+        raise UserError(f"--samples must be >= 1, got {args.samples}")
+    _check_memory(args, names)
     base = grid(**dict(args.vary)) if args.vary else [{}]
     if args.sample:
-        if args.samples < 1:
-            raise UserError(f"--samples must be >= 1, got {args.samples}")
         draws = monte_carlo(args.samples, args.seed, **dict(args.sample))
         return [{**b, **d} for b in base for d in draws]
     return base
+
+
+def _check_memory(args, names) -> None:
+    """Refuse, before any sample is drawn, a table of samples too large for memory."""
+    from .._support.memory import check_study
+
+    n = math.prod(len(values) for _, values in args.vary)
+    what = [f"{len(values)} values of {name}" for name, values in args.vary]
+    if args.sample:
+        n *= args.samples
+        what.append(f"--samples {args.samples}")
+    check_study(n, len(names), what=" x ".join(what),
+                fewer="run fewer --samples" if args.sample and not args.vary else
+                "run fewer --samples or fewer --vary values" if args.sample else
+                "give fewer --vary values")
 
 
 def run(args: argparse.Namespace) -> int:

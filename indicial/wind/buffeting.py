@@ -76,6 +76,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._support import checks as _checks
+from .._support import memory as _memory
 from ..aero.static import StaticCoefficients
 from ..structure.modal import _FORCE_ON_DOF, as_structure
 from .admittance import (
@@ -688,21 +689,8 @@ class Buffeting:
 
         from ..analysis.response import simulate
 
-        U = _checks.positive("U", U)
-        duration = _checks.positive("duration", duration)
-        fr, decay = self.modal_frequencies(U)
-        if dt is None:
-            dt = 1.0 / (20.0 * fr.max())
-        dt = _checks.positive("dt", dt)
-        if discard is None:
-            discard = 5.0 / decay.min()
-        discard = _checks.non_negative("discard", discard)
-        need = 2 * self._points.size * (duration / dt) * 24.0  # Fourier amplitudes + series
-        if need > 2.0 * 2**30:
-            raise ValueError(
-                f"duration: a wind field of {duration:g} s at dt = {dt:.3g} s on "
-                f"{self._points.size} load points needs about {need / 2**30:.1f} GiB; shorten "
-                f"the record, raise dt, or use fewer points (Buffeting(gauss=2, subdivide=1))")
+        U, duration, dt, discard = self.check_time(U, duration=duration, dt=dt,
+                                                   discard=discard)
         wind = simulate_wind(self.turbulence, U, self._points, duration, dt, seed=seed)
         n_t = wind.t.size
         reps = int(math.ceil(discard / duration)) + 1
@@ -729,6 +717,34 @@ class Buffeting:
         info = {"rms_standard_error": se, "duration": duration, "dt": dt, "discard": discard,
                 "seed": seed, "spectral_rms": spec.rms}
         return BuffetingResult("time", U, rms, f=fw, psd=psd, info=info)
+
+    def check_time(self, U: float, *, duration: float = 3600.0, dt: float | None = None,
+                   discard: float | None = None, names: dict | None = None,
+                   limit: int | None = None) -> tuple[float, float, float, float]:
+        """The checked ``(U, duration, dt, discard)`` of :meth:`time`, defaults filled in;
+        a run whose wind field and response would not fit in memory is refused before
+        anything is allocated (:func:`indicial._support.memory.check_buffeting_time`;
+        ``names``: how the caller sets ``duration``, ``dt``... for its message).
+
+        Raises
+        ------
+        ValueError
+            A bad value, or a :class:`~indicial._support.memory.MemoryBudgetError`
+            (near the onset the start-up thrown away, five decay times of the slowest
+            mode, grows without bound).
+        """
+        U = _checks.positive("U", U)
+        duration = _checks.positive("duration", duration)
+        fr, decay = self.modal_frequencies(U)
+        if dt is None:
+            dt = 1.0 / (20.0 * fr.max())
+        dt = _checks.positive("dt", dt)
+        if discard is None:
+            discard = 5.0 / decay.min()
+        discard = _checks.non_negative("discard", discard)
+        _memory.check_buffeting_time(U, duration, dt, discard, self._points.size,
+                                     self.structure.n_coordinates, limit=limit, names=names)
+        return U, duration, dt, discard
 
     def run(self, U: float, method: str, nodes=None, **kwargs) -> BuffetingResult:
         """One of :meth:`spectral`, :meth:`covariance`, :meth:`time` by name."""

@@ -89,6 +89,9 @@ def monte_carlo(n: int, seed=None, **distributions) -> list[dict]:
 
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise ValueError(f"n must be a positive integer, got {n!r}")
+    from .._support.memory import check_study
+
+    check_study(n, len(distributions), what="n")  # before anything is drawn
     rng = np.random.default_rng(seed)
     columns = {}
     for name, spec in distributions.items():
