@@ -177,6 +177,8 @@ def _run_all(args, buf, nodes) -> tuple[list, list]:
     """Every wind speed by every method: the rows of ``results[]`` and the responses,
     each row printed as it is done."""
     results, psds = [], []
+    if "covariance" in args.method:  # its filters fitted once, for every speed together
+        buf.prepare_covariance(args.U)
     for U in args.U:
         for method in args.method:
             kwargs = {}

@@ -28,9 +28,20 @@ from ..aero.functions import IndicialFunction, theodorsen
 from .turbulence import fit_filter, reduced_spectrum
 
 ADMITTANCES = ("none", "davenport", "sears")
-#: Shaping-filter fits shared by every model with the same target (:func:`_gust_filter`),
-#: oldest dropped first beyond 64.
+#: Shaping-filter fits shared by every model with the same target (:func:`_gust_filter`):
+#: target -> (band fitted over, fit); oldest dropped first beyond 64.
 _FITS: dict = {}
+#: A filter (and a coherence model) is fitted down to this factor below the lowest
+#: reduced frequency asked for, then to the half decade below, so that wind speeds up
+#: to this factor higher use it too (the gust spectra are flat there: the filter's
+#: order does not grow; the coherence model gains a pole or two; measured on IABSE 2a).
+BAND_MARGIN = 4.0
+
+
+def widened(band_n) -> tuple[float, float]:
+    """``band_n`` reaching :data:`BAND_MARGIN` lower, down to the half decade below."""
+    lo, hi = (float(v) for v in band_n)
+    return float(10 ** (np.floor(2 * np.log10(lo / BAND_MARGIN)) / 2)), hi
 
 
 def davenport_admittance(x) -> np.ndarray:
@@ -107,18 +118,28 @@ def _cascade_indicial(Af, Bf, Cf, fn: IndicialFunction, U: float, b: float):
 
 def _gust_filter(comp: str, turbulence_kind: str, kind: str, B: float, L: float, band_n,
                  tol: float, max_order: int):
-    """Filter of the gust spectrum times ``|chi|^2`` in reduced frequency ``n = f L / V``.
+    """Filter of the gust spectrum times ``|chi|^2`` in reduced frequency ``n = f L / V``,
+    within ``tol`` over (at least) ``band_n``.
 
     ``comp`` is ``"u"`` or ``"w"``, ``B`` the deck width and ``L`` the gust's length
     scale [m]; ``kind`` is ``"none"``, ``"davenport"`` or ``"sears"``: an indicial
     admittance is not in the filter (it is cascaded as lag states,
-    :func:`_cascade_indicial`). The target depends on ``B / L`` and the other arguments
-    only, so models that share them share the fit
-    (:func:`~indicial.wind.turbulence.fit_filter`): it is cached for the process.
+    :func:`_cascade_indicial`). The target depends on ``comp``, the turbulence's kind,
+    ``kind`` and ``B / L`` only, not on the wind speed: the fit
+    (:func:`~indicial.wind.turbulence.fit_filter`) is cached for the process keyed on
+    those and ``tol``, ``max_order``, with the band it was fitted over. A band inside
+    it uses it again (the band of a wind speed up to :data:`BAND_MARGIN` times higher
+    is: the fit reaches that far below the band asked for, :func:`widened`); one that
+    is not has the filter fitted again over both bands, which then serves both.
     """
-    key = (comp, turbulence_kind, kind, float(B / L), band_n, float(tol), int(max_order))
-    if key in _FITS:
-        return _FITS[key]
+    key = (comp, turbulence_kind, kind, float(B / L), float(tol), int(max_order))
+    lo, hi = (float(v) for v in band_n)
+    held = _FITS.get(key)
+    if held is not None and held[0][0] <= lo and hi <= held[0][1]:
+        return held[1]
+    lo, hi = widened((lo, hi))
+    if held is not None:
+        lo, hi = min(lo, held[0][0]), max(hi, held[0][1])
 
     def target(n):
         val = reduced_spectrum(n, comp, turbulence_kind)
@@ -128,8 +149,9 @@ def _gust_filter(comp: str, turbulence_kind: str, kind: str, B: float, L: float,
             val = val * np.abs(sears(2 * np.pi * n * (B / 2) / L)) ** 2
         return val
 
-    fit = fit_filter(target, band_n, tol=tol, max_order=max_order)
+    fit = fit_filter(target, (lo, hi), tol=tol, max_order=max_order)
+    _FITS.pop(key, None)
     if len(_FITS) >= 64:
         _FITS.pop(next(iter(_FITS)))
-    _FITS[key] = fit
+    _FITS[key] = ((lo, hi), fit)
     return fit

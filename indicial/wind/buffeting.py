@@ -49,6 +49,10 @@ Response
   5e-4 on IABSE 2a with poles a factor 2 apart), ``filter_error`` the filters' own.
   On IABSE 2a the covariance RMS is within 0.3 % of the converged spectral RMS at 15,
   45 and 60 m/s (``benchmarks/bench_buffeting.py``, ``tests/test_buffeting.py``).
+  The filters and the coherence models are fitted once per turbulence and case, not
+  per wind speed: they are keyed on what they fit, not on ``U``, and reach four times
+  lower in ``n`` than asked (:func:`~indicial.wind.admittance._gust_filter`,
+  :meth:`Buffeting.coherence_model`, :meth:`Buffeting.prepare_covariance`).
 * :meth:`Buffeting.time`: gusts at the Gauss points simulated by the spectral
   representation (:func:`indicial.wind.turbulence.simulate_wind`), the admittance applied to
   their Fourier amplitudes (exact on the periodic record), projected on the modes and
@@ -86,6 +90,7 @@ from .admittance import (
     _gust_filter,
     davenport_admittance,
     sears,
+    widened,
 )
 from .coherence_model import CoherenceModel, _fit_coherence
 from .random_response import (
@@ -476,7 +481,9 @@ class Buffeting:
                 float(10 ** (np.ceil(2 * np.log10(hi * L / U)) / 2)))
 
     def coherence_model(self, comp: str, n_band, coherence_tol: float = 0.005):
-        """The rational coherence model of one gust component (cached).
+        """The rational coherence model of one gust component over (at least) ``n_band``
+        (cached on the component and ``coherence_tol``: a model already fitted over a
+        band that contains ``n_band`` is returned, :meth:`_coherence`).
 
         The modal load matrix per unit gust spectrum, ``K(n) = E R(n) E^T`` with the
         coherence ``R_kl(n) = exp(-C n |x_k - x_l| / L)`` at the load points, written as
@@ -501,10 +508,23 @@ class Buffeting:
         ValueError
             If no ratio reaches ``coherence_tol`` (the error reached is given).
         """
+        return self._coherence(comp, n_band, coherence_tol, widen=False)
+
+    def _coherence(self, comp: str, n_band, coherence_tol: float, widen: bool = True):
+        """:meth:`coherence_model`, cached on the component and the tolerance, not the
+        band (nor the wind speed): a model fitted over a band that contains ``n_band``
+        serves; else one is fitted over both, and with ``widen`` (the covariance
+        method's) reaching lower (:func:`~indicial.wind.admittance.widened`), for the
+        higher wind speeds."""
         coherence_tol = _checks.positive("coherence_tol", coherence_tol)
-        key = ("coherence", comp, n_band, coherence_tol)
-        if key in self._cache:
-            return self._cache[key]
+        key = ("coherence", comp, coherence_tol)
+        held = self._cache.get(key)
+        if held is not None and held[0][0] <= n_band[0] and n_band[1] <= held[0][1]:
+            return held[1]
+        if widen:
+            n_band = widened(n_band)
+        if held is not None:
+            n_band = (min(n_band[0], held[0][0]), max(n_band[1], held[0][1]))
         E = self._E[COMPONENTS.index(comp)]
         if not E.any() or self.turbulence.intensity(comp) == 0.0:
             out = None
@@ -513,8 +533,25 @@ class Buffeting:
         else:
             out = _fit_coherence(E, self._points, self.turbulence.decay(comp)
                                  / self.turbulence.length(comp), n_band, coherence_tol)
-        self._cache[key] = out
+        self._cache[key] = (tuple(n_band), out)
         return out
+
+    def prepare_covariance(self, speeds, band=None, tol: float = 0.02, max_order: int = 10,
+                           coherence_tol: float = 0.005) -> None:
+        """Fit the covariance method's filters and coherence models once for all ``speeds``.
+
+        Each is fitted over the union of the speeds' reduced-frequency bands, so that
+        :meth:`covariance` at any of them (same ``band``, ``tol``, ``max_order``,
+        ``coherence_tol``) fits nothing more. Without it, a speed whose band is not
+        inside the earlier fits' has them fitted again over both bands.
+        """
+        for comp in COMPONENTS:
+            bands = [self._n_band(comp, _checks.positive("U", U), band) for U in speeds]
+            if not bands:
+                return
+            hull = (min(b[0] for b in bands), max(b[1] for b in bands))
+            if self._coherence(comp, hull, coherence_tol) is not None:
+                self._fit(comp, hull, tol, max_order)
 
     def _fit(self, comp, band_n, tol, max_order):
         """Filter of the gust spectrum times ``|chi|^2`` in reduced frequency
@@ -531,7 +568,7 @@ class Buffeting:
         out = []
         for comp in COMPONENTS:
             n_band = self._n_band(comp, U, band)
-            model = self.coherence_model(comp, n_band, coherence_tol)
+            model = self._coherence(comp, n_band, coherence_tol)
             if model is None:
                 continue
             fit = self._fit(comp, n_band, tol, max_order)
@@ -638,7 +675,7 @@ class Buffeting:
     def coherence_error(self, U: float, band=None, coherence_tol: float = 0.005) -> float:
         """Largest relative Frobenius error of the modal load matrix in the coherence
         model (:meth:`coherence_model`) over the band at ``U``, all components."""
-        errs = [self.coherence_model(c, self._n_band(c, U, band), coherence_tol)
+        errs = [self._coherence(c, self._n_band(c, U, band), coherence_tol)
                 for c in COMPONENTS]
         return float(max((m.error for m in errs if m is not None), default=0.0))
 
