@@ -34,6 +34,19 @@ It checks what issue 13 asks to show:
 5. **Failing runs** (item 11): runs that fail after their folder was made (an
    error found during the run, SIGTERM or SIGINT) leave no folder they made, and
    leave a folder that was there before.
+6. **Signals during start-up** (item 14): SIGINT and SIGTERM at several delays after
+   ``indicial flutter`` starts (while NumPy, SciPy and the command are imported):
+   status 128 + the signal's number and one line, no traceback (or the run's own
+   end if it finished first). A signal that comes before the command's code runs at
+   all (the interpreter's own start-up, a few tens of ms, before ``main``) has the
+   signal's default action (SIGTERM kills the process, SIGINT a KeyboardInterrupt
+   traceback of the imports): counted and shown apart, not as failures.
+7. **Workers die with a killed study** (item 12): ``indicial study`` on Dask's
+   processes scheduler killed with SIGKILL while its workers compute: none of its
+   worker processes is left a few seconds later (needs Dask and ``/proc``).
+
+Oversized runs (item 13) are among the bad options: a time-domain buffeting run just
+below the onset, a study of 3e8 samples.
 
 The script prints one line per failure and a summary, and exits with status 1 if
 anything failed.
@@ -42,8 +55,10 @@ anything failed.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import hashlib
 import json
+import os
 import random
 import shutil
 import signal
@@ -151,6 +166,10 @@ def _option_variants() -> list[tuple[str, list[str]]]:
         ("fit missing data", ["fit", "nowhere.csv"]),
         ("fit --groups bad", ["fit", "DATA", "--groups", "x"]),
         ("fit --n-starts 0", ["fit", "DATA", "--n-starts", "0"]),
+        ("buffeting time just below the onset (10 GiB)",
+         ["buffeting", "iabse-1.1a", "--U", "76.9126", "--method", "time", "--no-plot"]),
+        ("study --samples 3e8", ["study", "GOOD", "--sample", "rho=uniform:1.1:1.3",
+                                 "--samples", "300000000", "--no-progress"]),
         ("unknown command", ["fly", "GOOD"]),
         ("unknown option", ["flutter", "GOOD", "--speed", "3"]),
     ]
@@ -470,6 +489,114 @@ def check_failing_runs(work: Path, failures: list[str]) -> int:
     return n
 
 
+STARTUP_DELAYS = (0.03, 0.06, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.45, 0.6)
+
+
+def check_startup_signals(work: Path, failures: list[str]) -> int:
+    """SIGINT and SIGTERM at several delays after ``indicial flutter`` starts."""
+    n = early = 0
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        for delay in STARTUP_DELAYS:
+            n += 1
+            out = work / f"startup-{n}"
+            proc = _start(["flutter", "iabse-1.1a", "--out", out], work)
+            time.sleep(delay)
+            finished = proc.poll() is not None
+            proc.send_signal(sig)
+            status, err = proc.wait(timeout=120), proc.stderr.read()
+            lines = err.strip().splitlines()
+            what = f"startup: {sig.name} at {delay:.2f} s"
+            problems = []
+            before_main = (status == -sig and not lines) or (
+                "Traceback" in err and lines[-1].strip() == "KeyboardInterrupt"
+                and f"cli{os.sep}entry.py" not in err)
+            if before_main:
+                # before main() ran (the interpreter's start-up, the import of the small
+                # indicial.cli): the signal's default action, which no handler can change
+                early += 1
+                how = "KeyboardInterrupt traceback" if lines else "killed by the signal"
+                print(f"  --  {what}: before the command's code ran ({how})")
+                continue
+            if "Traceback" in err:
+                tb = err[err.index("Traceback"):].strip().splitlines()
+                problems.append("traceback: " + " | ".join(tb[-3:]))
+            elif finished and status == 0:
+                print(f"  ok  {what}: the run had finished")
+                continue
+            elif status != 128 + sig:
+                problems.append(f"status {status}")
+            elif not lines or not lines[-1].startswith("indicial flutter: ") or any(
+                    "error" in line for line in lines):
+                problems.append(f"lines: {lines[-3:]}")
+            wrong = _manifest_consistent(out)
+            if wrong:
+                problems.append(wrong)
+            if problems:
+                failures.append(f"{what}: {'; '.join(problems)}")
+            else:
+                print(f"  ok  {what}: status {status}: {lines[-1][:70]}")
+    print(f"  ({early} of {n} signals came before the command's code ran)")
+    return n
+
+
+def _children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (from /proc)."""
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(entry.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    """``pid`` runs (a zombie is dead)."""
+    try:
+        return (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def check_study_sigkill(work: Path, failures: list[str], wait: float = 3.0) -> int:
+    """SIGKILL of a study on Dask's processes scheduler: no worker survives ``wait`` s."""
+    has_dask = subprocess.run([sys.executable, "-c", "import dask.multiprocessing"],
+                              capture_output=True).returncode == 0
+    if not has_dask or not Path("/proc/self/stat").exists():
+        print("  --  a study killed with SIGKILL: skipped (needs Dask and /proc)")
+        return 0
+    proc = _start(["study", "iabse-1.1a", "--sample", "rho=uniform:1.1:1.3", "--samples",
+                   "2000", "--scheduler", "processes", "--no-progress", "--out",
+                   work / "study-kill"], work)
+    t0 = time.monotonic()
+    while len(_children(proc.pid)) < 2 and proc.poll() is None and time.monotonic() - t0 < 60:
+        time.sleep(0.05)
+    time.sleep(1.0)  # the workers compute
+    workers = set(_children(proc.pid))
+    for pid in list(workers):
+        workers |= set(_children(pid))
+    ended = proc.poll() is not None
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=60)
+    time.sleep(wait)
+    left = sorted(pid for pid in workers if _alive(pid))
+    what = f"a study on processes killed with SIGKILL ({len(workers)} worker processes)"
+    if ended or not workers:
+        failures.append(f"{what}: the study {'ended' if ended else 'had no workers'} "
+                        f"before the kill")
+    elif left:
+        failures.append(f"{what}: {len(left)} still running {wait:g} s later")
+    else:
+        print(f"  ok  {what}: none running {wait:g} s later")
+    for pid in left:
+        with contextlib.suppress(OSError):
+            os.kill(pid, signal.SIGKILL)
+    return 1
+
+
 def check_kills(work: Path, n_kills: int, rng: random.Random, failures: list[str]) -> int:
     """Kill reproduce/simulate at random moments; no temporaries, folders whole."""
     jobs = [
@@ -522,7 +649,8 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="seed of the kill moments")
     parser.add_argument("--keep", action="store_true", help="keep the work folder")
     parser.add_argument("--kills-only", action="store_true",
-                        help="skip the bad-input, concurrency, full-disk and failing-run parts")
+                        help="skip the bad-input, concurrency, full-disk, failing-run and "
+                             "process parts")
     parser.add_argument("--tries", type=int, default=4,
                         help="concurrent runs into one folder (default: 4)")
     args = parser.parse_args(argv)
@@ -531,7 +659,7 @@ def main(argv=None) -> int:
     failures: list[str] = []
     t0 = time.perf_counter()
     try:
-        n_bad = n_folder = 0
+        n_bad = n_folder = n_proc = 0
         if not args.kills_only:
             print("bad input through the command line:")
             n_bad = check_bad_input(work, failures)
@@ -543,6 +671,10 @@ def main(argv=None) -> int:
             n_folder += check_full_disk(work, failures)
             print("failing runs:")
             n_folder += check_failing_runs(work, failures)
+            print("signals during start-up:")
+            n_proc = check_startup_signals(work, failures)
+            print("a killed study's workers:")
+            n_proc += check_study_sigkill(work, failures)
         print(f"kills at random moments (seed {args.seed}):")
         n_kill = check_kills(work, args.kills, rng, failures)
     finally:
@@ -553,7 +685,8 @@ def main(argv=None) -> int:
     for f in failures:
         print(f"FAIL {f}")
     print(f"{n_bad} bad-input cases, {n_folder} output-folder cases (concurrent runs, full "
-          f"disk, failing runs) and {n_kill} kills in {time.perf_counter() - t0:.0f} s: "
+          f"disk, failing runs), {n_proc} process cases (signals during start-up, a killed "
+          f"study's workers) and {n_kill} kills in {time.perf_counter() - t0:.0f} s: "
           f"{len(failures)} failures")
     return 1 if failures else 0
 
