@@ -372,14 +372,19 @@ def check_concurrent(work: Path, tries: int, failures: list[str]) -> int:
     names = sorted(p.name for p in out.iterdir()) if out.exists() else []
     if status != 0 or names != ["buffeting.json", "manifest.json"]:
         problems.append(f"buffeting: status {status}, folder {names}: {err.strip()[-200:]}")
+    _verdict(failures, what, problems, out, lambda: errors[0].split('error: ')[1][:80])
+    return n
+
+
+def _verdict(failures: list[str], what: str, problems: list[str], out: Path, ok) -> None:
+    """A failure if ``problems`` or the folder ``out`` is not whole, else ``ok()`` shown."""
     wrong = _manifest_consistent(out)
     if wrong:
         problems.append(wrong)
     if problems:
         failures.append(f"{what}: {'; '.join(problems)}")
     else:
-        print(f"  ok  {what}: {errors[0].split('error: ')[1][:80]}")
-    return n
+        print(f"  ok  {what}: {ok()}")
 
 
 def _tree(folder: Path) -> dict:
@@ -528,13 +533,8 @@ def check_startup_signals(work: Path, failures: list[str]) -> int:
             elif not lines or not lines[-1].startswith("indicial flutter: ") or any(
                     "error" in line for line in lines):
                 problems.append(f"lines: {lines[-3:]}")
-            wrong = _manifest_consistent(out)
-            if wrong:
-                problems.append(wrong)
-            if problems:
-                failures.append(f"{what}: {'; '.join(problems)}")
-            else:
-                print(f"  ok  {what}: status {status}: {lines[-1][:70]}")
+            _verdict(failures, what, problems, out,
+                     lambda: f"status {status}: {lines[-1][:70]}")  # noqa: B023 - called at once
     print(f"  ({early} of {n} signals came before the command's code ran)")
     return n
 
