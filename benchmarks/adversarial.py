@@ -60,6 +60,7 @@ import hashlib
 import json
 import os
 import random
+import re
 import shutil
 import signal
 import subprocess
@@ -415,14 +416,18 @@ def check_full_disk(work: Path, failures: list[str]) -> int:
     sizes.append(("manifest.json", (out / "manifest.json").stat().st_size))
     before = _tree(out)
     for name, size in sizes:
-        def full(limit=size - 1):
+        # a limit some bytes below the file's size: the run's own file can be a few
+        # bytes shorter than the first run's (its timings are floats of 16-19 digits)
+        limit = size - 16
+
+        def full(limit=limit):
             resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
             signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # the write fails with EFBIG
 
         proc = subprocess.run(COMMAND + [str(a) for a in argv], cwd=work, capture_output=True,
                               text=True, timeout=300, preexec_fn=full)
         errors = _error_lines(proc.stderr)
-        what = f"full disk with --force, failing at {name} ({size - 1} bytes the most)"
+        what = f"full disk with --force, failing at {name} ({limit} bytes the most)"
         problems = []
         if proc.returncode != 2 or len(errors) != 1 or "Traceback" in proc.stderr:
             problems.append(f"status {proc.returncode}: {proc.stderr.strip()[-200:]}")
@@ -514,7 +519,7 @@ def check_startup_signals(work: Path, failures: list[str]) -> int:
             problems = []
             before_main = (status == -sig and not lines) or (
                 "Traceback" in err and lines[-1].strip() == "KeyboardInterrupt"
-                and f"cli{os.sep}entry.py" not in err)
+                and not re.search(r'entry\.py", line \d+, in _?main\b', err))
             if before_main:
                 # before main() ran (the interpreter's start-up, the import of the small
                 # indicial.cli): the signal's default action, which no handler can change
