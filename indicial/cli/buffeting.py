@@ -125,6 +125,9 @@ def run(args) -> int:
     # --force, as for every command (indicial._support.files.claim)
     nodes = args.nodes if args.nodes is not None else (
         None if buf.nodes is None else list(buf.nodes))  # else the case's own positions
+    if "time" in args.method:  # memory estimated before the folder is made, any speed
+        for U in args.U:
+            buf.check_time(U, duration=args.duration, dt=args.dt, names=_TIME_OPTIONS)
     out = _output.claim(args, OUTPUTS, _output.case_folder("buffeting", args.case),
                         "buffeting")
     fit = self_excited(bc)
@@ -145,6 +148,11 @@ def run(args) -> int:
     _output.emit(args, data, [f"wrote {', '.join(str(f) for f in written)}, "
                               f"{out / _files.MANIFEST}"])
     return 0
+
+
+#: how the time method's run is set from the command line (its memory message)
+_TIME_OPTIONS = {"duration": "--duration ", "dt": "--dt ", "discard": None, "points": None,
+                 "method": "--method spectral,covariance"}
 
 
 def self_excited(bc) -> dict:
@@ -227,6 +235,8 @@ def _run_all(args, buf, nodes) -> tuple[list, list]:
     """Every wind speed by every method: the rows of ``results[]`` and the responses,
     each row printed as it is done."""
     results, psds = [], []
+    if "covariance" in args.method:  # its filters fitted once, for every speed together
+        buf.prepare_covariance(args.U)
     for U in args.U:
         for method in args.method:
             kwargs = {}
