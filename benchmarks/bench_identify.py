@@ -52,8 +52,18 @@ at 15 m/s). Then every Langenuen series (all 18 derivatives) on 1.1c's 3-DoF sec
 (B = 31 m, rho = 1.22): the chosen candidate, its onset against p-k on the data (target
 within 2 %), whether it passed, the time.
 
+Part 4 (issue 18, ``--guard``): the stability guarantee of the two-component fits.
+``fit_indicial(data, 2, section=..., rho=1.25)`` on every series and both structures of
+part 2, before (the stability scan off: the fit of commit 0cb8147) and after (the scan
+in the check, :func:`indicial.identify.paper._scanned`, and the refit with the
+heave-damping guard). For each: is the model's state space unstable anywhere from
+still air up to 1 % below the data's onset (p-k's, else the lowest wind speed p-k
+searched; and below the model's own onset, which the onset check judges: its flags are
+counted), and the onsets' agreement with p-k on the data (target: none unstable, every series with an onset in
+the data within 5 %).
+
 Usage: ``python benchmarks/bench_identify.py [--repeat N] [--json FILE] [--skip-paper]
-[--timing-repeat N] [--groups 1,2,3] [--three]``
+[--timing-repeat N] [--groups 1,2,3] [--three] [--guard]``
 """
 
 from __future__ import annotations
@@ -223,6 +233,75 @@ def run_langenuen(groups=(1, 2, 3), timing_repeat: int = 1) -> list[dict]:
     return rows
 
 
+def run_guard() -> list[dict]:
+    """Part 4 (module docstring): two groups, flutter-aware, on every series and both
+    structures, before (the stability scan off) and after (the scan in the check, the
+    guarded refit)."""
+    from unittest import mock
+
+    from indicial.identify import paper
+    from indicial.identify.guarantees import _check_onset, stability_scan
+
+    series = langenuen_series()
+    rows = []
+    for name, (section, (U_min, U_max)) in STRUCTURES.items():
+        U_range = None if U_min is None else (U_min, U_max)
+        for label, fd in series:
+            ref = eigen_flutter(section, fd, RHO, U_min=U_min, U_max=U_max)
+            row = {"structure": name, "series": label, "pk": ref.U if ref.found else None}
+            for when in ("before", "after"):
+                t0 = time.perf_counter()
+                if when == "before":
+                    with mock.patch.object(paper, "_scanned", lambda accept, *a: accept):
+                        fit = fit_indicial(fd, 2, section=section, rho=RHO, U_range=U_range)
+                else:
+                    fit = fit_indicial(fd, 2, section=section, rho=RHO, U_range=U_range)
+                seconds = time.perf_counter() - t0
+                onset, flags = _check_onset(section, RHO, fit.model, ref, U_max, fd)
+                top = ref.U if ref.found else ref.U_range[0]
+                if onset.found:  # the model's own onset is the onset check's
+                    top = min(top, onset.U)
+                unstable, _ = stability_scan(section, fit.model, RHO, 0.99 * top)
+                below = 0.99 * (ref.U if ref.found else ref.U_range[0])
+                early = onset.found and bool(flags) and onset.U < below
+                row[when] = {
+                    "unstable_at": unstable, "early_onset": early, "seconds": seconds,
+                    "onset": onset.U if onset.found else None,
+                    "error": (onset.U / ref.U - 1) if onset.found and ref.found else None,
+                    "guarded": "refitted with the heave-damping guard" in fit.message,
+                    "flags": list(fit.onset_flags)}
+            rows.append(row)
+    return rows
+
+
+def _print_guard(rows: list[dict]) -> None:
+    print("\ntwo groups, flutter-aware, every series: models unstable below the data's onset "
+          "(stability scan from still air), and the onsets within 5 % of p-k on the data")
+    for name in STRUCTURES:
+        mine = [r for r in rows if r["structure"] == name]
+        with_pk = [r for r in mine if r["pk"] is not None]
+        for when in ("before", "after"):
+            bad = [r for r in mine if r[when]["unstable_at"] is not None]
+            errs = [abs(r[when]["error"]) if r[when]["error"] is not None else np.inf
+                    for r in with_pk]
+            print(f"{name:<6} {when:<6}: unstable below the data {len(bad):2d} of {len(mine)}"
+                  f" ({', '.join(format(r[when]['unstable_at'], '.3g') for r in bad)} m/s); "
+                  f"onset within 5 % {sum(e < 0.05 for e in errs)} of {len(with_pk)}, "
+                  f"worst {100 * max(errs):.2f} %; refitted with the guard "
+                  f"{sum(r[when]['guarded'] for r in mine)}; the model's own onset below "
+                  f"the data's, flagged {sum(r[when]['early_onset'] for r in mine)}; "
+                  f"onset flagged "
+                  f"{sum(bool(r[when]['flags']) for r in mine)}; median "
+                  f"{statistics.median(r[when]['seconds'] for r in mine):.2f} s")
+        for r in mine:
+            b, a = r["before"], r["after"]
+            if b["unstable_at"] is not None or a["unstable_at"] is not None or \
+                    b["early_onset"] or a["early_onset"]:
+                print(f"  {r['series']:<24} unstable at {b['unstable_at']} -> "
+                      f"{a['unstable_at']} m/s; onset {b['onset']} -> {a['onset']}, p-k "
+                      f"{r['pk']}; {'guarded' if a['guarded'] else 'another start'}")
+
+
 def langenuen_series_all(folder: Path = LANGENUEN) -> list[tuple[str, FlutterDerivatives]]:
     """All 32 series with their 18 derivatives (NTNU convention converted), U/(fB)."""
     from indicial.aero.derivatives import ALL_NAMES
@@ -317,10 +396,23 @@ def main(argv=None) -> int:
                         help="part 2: time each fit as the fastest of this many runs "
                              "(other processes on the machine inflate single runs)")
     parser.add_argument("--groups", default="1,2,3", help="part 2: group counts, e.g. 2")
+    parser.add_argument("--guard", action="store_true",
+                        help="only part 4: the stability guarantee of the two-group fits")
     parser.add_argument("--three", action="store_true",
                         help="only part 3: three-component identification (issue 18)")
     args = parser.parse_args(argv)
     result = {}
+    if args.guard:
+        if not LANGENUEN.is_dir():
+            print(f"Langenuen data not found at {LANGENUEN}: part 4 skipped")
+            return 0
+        result["guard"] = run_guard()
+        _print_guard(result["guard"])
+        if args.json:
+            from indicial._support.files import write_json
+
+            write_json(args.json, result)
+        return 0
     if args.three:
         result["three"] = run_three()
         _print_three(result["three"])

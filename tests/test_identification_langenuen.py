@@ -118,3 +118,28 @@ def test_three_components_on_the_11c_section_reproduce_pk_on_the_data(
     assert idf.passed, idf.report()
     assert abs(idf.selected.check.onset_error) < 0.02
     assert idf.selected.check.unstable_at is None
+
+
+#: tests/test_identify.py's light section: flutter at U/(fB) = 6-9, the heave mode far
+#: above the data's reduced frequencies in light wind
+LIGHT = Section(m=15000.0, I=1.2e6, f_heave=0.14, f_torsion=0.35, zeta_heave=0.005,
+                zeta_torsion=0.005, B=31.0)
+
+
+def test_a_two_group_fit_is_stable_below_the_datas_onset(shared_data):
+    """Issue 18: fitted without the stability scan, this series' two-group model has
+    lift_heave amplitudes summing to 34 (a negative heave damping at high frequency) and
+    its heave mode is unstable from 0.16 m/s (benchmark --guard; flutter_onset does not
+    see it, it starts above). The scan in the check and the refit with the heave-damping
+    guard make the state space stable up to the data's onset, which it still meets."""
+    from indicial.identify.guarantees import stability_scan
+
+    fd = series(shared_data, "LN20", 5500, 1)
+    fit = fit_indicial(fd, 2, section=LIGHT, rho=RHO)
+    ref = fit.reference
+    assert ref.found and fit.physical, fit.onset_flags
+    assert "heave-damping guard" in fit.message
+    assert stability_scan(LIGHT, fit.model, RHO, 0.99 * ref.U)[0] is None
+    amplitude = sum(a for a, _ in fit.model.lift_heave.terms)
+    assert fit.model.CL_slope * (1.0 - amplitude) >= -1e-9
+    assert abs(fit.onset.U / ref.U - 1) < 0.05

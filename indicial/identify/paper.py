@@ -30,6 +30,7 @@ from .result import FitResult, _with_flags
 from .separable import (
     _TOL_SEPARABLE,
     _check_derivatives,
+    _lstsq,
     _check_search,
     _choose,
     _Fixed,
@@ -170,7 +171,7 @@ class _Separable(_Projection):
     fitted), S a_1, ..., S a_g]``, one column per group of the force's two functions.
     """
 
-    def __init__(self, layout, force, data, factor, U_red):
+    def __init__(self, layout, force, data, factor, U_red, guard=False):
         self.force = force
         self.fs = FUNCTIONS[:2] if force == "lift" else FUNCTIONS[2:]
         rows = slice(0, 4) if force == "lift" else slice(4, 8)
@@ -204,10 +205,39 @@ class _Separable(_Projection):
         for f in self.fs:
             re, im, sign = layout.ROWS[f]
             self.place[f] = (motion[f], re - offset, im - offset, sign)
+        # the heave-damping guard (:func:`_refit_guarded`): with the lift_heave columns
+        # shifted by the slope's, the slope's coefficient is S (1 - sum a_i)
+        self.guard = bool(guard) and force == "lift" and held is None \
+            and layout.groups["lift_heave"] > 0
         self._cache = (None, None)
+
+    def solve(self, theta):
+        """As :meth:`_Projection.solve`; with the guard, the high-frequency heave damping
+        ``S (1 - sum a_i)`` (the first coefficient) held at 0 where the free least
+        squares make it negative (one linear inequality: its optimum is then on it)."""
+        out = super().solve(theta)
+        if not self.guard or out[0][0] >= 0.0:
+            return out
+        A, D = self.columns(theta)
+        c_kept, svd = _lstsq(A[:, 1:], self.y, 1e-12)
+        c = np.concatenate([[0.0], c_kept])
+        out = (c, self.y - A @ c, svd, D)
+        self._cache = (np.asarray(theta, dtype=float).tobytes(), out)
+        return out
+
+    def slope(self, c):
+        """The force's slope from the coefficients ``c`` of :meth:`solve`."""
+        if not self.guard:
+            return c[0]
+        return c[0] + c[1:1 + self.owner.count("lift_heave")].sum()
 
     def _columns(self, f, b, derivative=False):
         """Scaled columns (4n, len(b)) of function ``f`` for the decay rates ``b``."""
+        if self.guard and f == "lift_heave" and not derivative:
+            return self._plain_columns(f, b) + self.fixed[:, :1]
+        return self._plain_columns(f, b, derivative)
+
+    def _plain_columns(self, f, b, derivative=False):
         m, re, im, sign = self.place[f]
         b = np.asarray(b, dtype=float)[:, None]
         ik = self.ik[None, :]
@@ -403,13 +433,80 @@ def fit_indicial(
     layout = _Layout(g, held_L, held_M)
     _check_counts(layout, data_fd.U_red.size)
     setup = _prepare(data_fd, weights, b_bounds, seed, section, rho, U_range, flutter_weighting)
-    fit, verdict = _fit_separable(
-        data_fd, layout, setup.factor, setup.log_lo, setup.log_hi, setup.grid,
-        n_starts=n_starts, max_nfev=max_nfev, tol=_TOL_SEPARABLE, accept=setup.accept,
-    )
+    if setup.accept is not None:
+        setup = replace(setup, accept=_scanned(setup.accept, setup.reference, section, rho))
+    run = partial(_fit_separable, data_fd, layout, setup.factor, setup.log_lo, setup.log_hi,
+                  setup.grid, n_starts=n_starts, max_nfev=max_nfev, tol=_TOL_SEPARABLE,
+                  accept=setup.accept)
+    fit, verdict = _refit_guarded(run, verdict_of=run())
     std = partial(_onset_std, layout, fit, setup.sensitivity, setup.w)
     fit = _attach_check(fit, setup, verdict, std, setup.note)
     return _with_flags(_decay_rates(fit))
+
+
+#: the start of the onset flag of :func:`_scanned`
+_UNSTABLE = "unstable below the data's onset"
+
+
+def _scanned(accept, reference, section, rho):
+    """``accept`` (the onset check) with the stability scan: the model's state space
+    (:func:`~indicial.identify.guarantees.stability_scan`) must be stable up to 1 %
+    below the data's onset (p-k's, or without one the lowest wind speed p-k searched)
+    and below the model's own onset, else a flag starting with :data:`_UNSTABLE`;
+    so is an onset of the model below the data's that the onset check flags.
+    ``flutter_onset`` alone does not see an instability in light wind: its search
+    starts above it."""
+    from .guarantees import stability_scan
+
+    def check(model):
+        onset, flags = accept(model)
+        data_top = 0.99 * (reference.U if reference.found else reference.U_range[0])
+        top = min(data_top, 0.99 * onset.U) if onset.found else data_top
+        unstable, _ = stability_scan(section, model, rho, top)
+        if unstable is not None:
+            flags = tuple(flags) + (f"{_UNSTABLE} ({top:.4g} m/s, the stability scan's "
+                                    f"top): an eigenvalue in the right half plane at "
+                                    f"{unstable:.4g} m/s",)
+        elif flags and onset.found and onset.U < data_top:
+            flags = tuple(flags) + (f"{_UNSTABLE} ({data_top:.4g} m/s): the model's own "
+                                    f"onset at {onset.U:.4g} m/s",)
+        return onset, flags
+
+    return check
+
+
+def _unstable(verdict) -> int:
+    """2: the stability scan found an instability below the model's own onset (one
+    ``flutter_onset`` does not report); 1: only the model's own onset is below the
+    data's; 0: neither (or no check)."""
+    if verdict is None:
+        return 0
+    said = [f for f in verdict[1] if f.startswith(_UNSTABLE)]
+    return 2 if any("right half plane" in f for f in said) else int(bool(said))
+
+
+def _refit_guarded(run, verdict_of):
+    """``(fit, verdict)`` of ``run()``, refitted with the heave-damping guard
+    (``run(guard=True)``: the lift on the heave velocity keeps a non-negative damping
+    at high frequency, ``S (1 - sum a_i) >= 0`` for the lift_heave function, the sign
+    bound :mod:`indicial.identify.entries` puts on its diagonal entries) when the
+    stability scan found the model unstable below the data's onset. The guarded fit
+    is taken when it is less unstable (:func:`_unstable`: stable below the data's
+    onset, or at least below its own); else the first is kept, its flag saying the
+    guard did not help, and where the guarded model is unstable."""
+    fit, verdict = verdict_of
+    if not _unstable(verdict):
+        return fit, verdict
+    guarded, g_verdict = run(guard=True)
+    if _unstable(g_verdict) < _unstable(verdict):
+        return replace(guarded, message=guarded.message + "; refitted with the heave-damping "
+                       "guard S (1 - sum a_i) >= 0 (the first fit was "
+                       + next(f for f in verdict[1] if f.startswith(_UNSTABLE)) + ")"), \
+            g_verdict
+    said = next(f for f in g_verdict[1] if f.startswith(_UNSTABLE))
+    flags = tuple(f + ("; also with the heave-damping guard S (1 - sum a_i) >= 0: " + said
+                       if f.startswith(_UNSTABLE) else "") for f in verdict[1])
+    return fit, (verdict[0], flags)
 
 
 def _check_held(groups: dict[str, int], CL_slope, CM_slope) -> None:
@@ -440,7 +537,7 @@ def _decay_rates(fit: FitResult) -> FitResult:
 
 
 def _fit_separable(data_fd, layout, factor, log_lo, log_hi, grid, *, n_starts, max_nfev,
-                   tol, accept=None):
+                   tol, accept=None, guard=False):
     """Variable-projection fit of the paper's model (see :class:`_Separable`).
 
     Returns the :class:`FitResult` (parameters as the layout's ``x``) and the verdict
@@ -450,7 +547,8 @@ def _fit_separable(data_fd, layout, factor, log_lo, log_hi, grid, *, n_starts, m
     """
     U_red = data_fd.U_red
     data = data_fd.as_array()
-    problems = [_Separable(layout, force, data, factor, U_red) for force in ("lift", "moment")]
+    problems = [_Separable(layout, force, data, factor, U_red, guard)
+                for force in ("lift", "moment")]
     results, tried, joint = _search(
         problems, problems[0].owner + problems[1].owner, grid, n_starts=n_starts,
         log_lo=log_lo, log_hi=log_hi, max_nfev=max_nfev, tol=tol,
@@ -492,7 +590,7 @@ def _parameters(layout: _Layout, problems, thetas) -> np.ndarray:
     for p, th in zip(problems, thetas):
         c, _, _, _ = p.solve(th)
         nf = p.fixed.shape[1]
-        S = c[0] if p.fitted_slope else layout.held[p.force]
+        S = p.slope(c) if p.fitted_slope else layout.held[p.force]
         if p.fitted_slope:
             x[layout.slot[p.force]] = S
         j = 0
