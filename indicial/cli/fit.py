@@ -5,6 +5,15 @@ Each ``--groups`` candidate is fitted (:func:`indicial.identify.fit_indicial`, o
 compares the onsets) and written as a case file ``model-groups-<G>.toml``, with
 ``fit.json``, ``fit.png`` and a ``manifest.json``, into ``--out``
 (:mod:`indicial.cli._output`).
+
+With ``--section`` a bridge case whose structure is a 3-DoF section or modal
+(:func:`_run_table`), the table (any of the 18 derivatives) is identified for that
+structure instead (:mod:`indicial.workflows.table_fit`: the candidates of
+:func:`indicial.cases.identified.identify_case`, their checks and the choice), and the
+case is written as a bridge case ``case.toml`` with ``[bridge.aerodynamics] kind =
+"table"`` and a copy of the table, which ``indicial flutter`` and ``indicial buffeting``
+take; ``--groups``, the slopes, ``--n-starts`` and ``--seed`` are the paper's model's
+and do not apply.
 """
 
 from __future__ import annotations
@@ -100,6 +109,8 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--n-starts must be an integer >= 1, got {args.n_starts}")
     data = read_flutter_derivatives(args.data)
     section_case = _options.read_case("fit", args.section) if args.section else None
+    if section_case is not None and _three_components(section_case):
+        return _run_table(args, section_case, started)
     rho = args.rho or (section_case.rho if section_case else 1.25)
     names = (*OUTPUTS, *(f"model-groups-{_groups_label(g)}.toml" for g in candidates))
     out = _output.claim(args, names, _output.case_folder("fit", args.data), "fit")
@@ -250,3 +261,51 @@ def _result(args, data, rho, fits, files, comparison) -> dict:
             else result_dict(comparison.reference),
             "recommendation": None if comparison is None else comparison.rule,
             "units": {"rho": "kg/m^3", "seconds": "s", "onset": RESULT_UNITS}}
+
+
+def _three_components(case) -> bool:
+    """A bridge case whose structure is not a 2-DoF :class:`~indicial.Section`."""
+    from ..structure.section import Section
+
+    return case.bridge is not None and not isinstance(case.section, Section)
+
+
+def _run_table(args, case, started) -> int:
+    """``indicial fit DATA.csv --section BRIDGE``: the table identified for the bridge
+    case's structure and written with it as a bridge case (module docstring)."""
+    from .._support import files as _files
+    from ..workflows.flutter import result_dict
+    from ..workflows.table_fit import CASE_FILE, identify_table, table_case_files
+
+    files = table_case_files(case, args.data, rho=args.rho)
+    out = _output.claim(args, ("fit.json", *files), _output.case_folder("fit", args.data),
+                        "fit")
+    _output.progress("fit", f"identifying the load model of {args.data} for "
+                            f"{case.bridge.name}'s structure (candidates, checked in turn)")
+    read, idf = identify_table(files)
+    batch = _files.Batch()
+    paths = [batch.data(out / name, content) for name, content in files.items()]
+    ref = idf.selected.check.reference
+    result = {
+        "data": str(args.data), "section": args.section, "rho": read.rho,
+        "case_file": str(out / CASE_FILE), "selected": idf.selected.label,
+        "passed": idf.passed, "rule": idf.rule, "extrapolation": list(idf.extrapolation),
+        "reference": result_dict(ref),
+        "candidates": [{"label": c.label, "passed": c.passed, "flags": list(c.flags),
+                        "notes": list(c.notes), "n_states": c.check.n_states,
+                        "onset": result_dict(c.check.onset),
+                        "onset_error": c.check.onset_error,
+                        "rms_error": {str(U): e for U, e in c.rms_error.items()}}
+                       for c in idf.candidates],
+    }
+    paths += [batch.json(out / "fit.json", result), out / _files.MANIFEST]
+    result["files"] = [str(p) for p in paths]
+    _output.finish(batch, out, "fit", _output.inputs(args, data_file=str(args.data),
+                                                     case_file=str(case.path)), started)
+    lines = [f"{args.data}: {len(read.derivatives)} reduced velocities "
+             f"({', '.join(read.derivatives.given)}), for {case.bridge.name}'s structure",
+             *idf.report().splitlines(),
+             f"wrote {', '.join(str(p) for p in paths)} (the case's load model is "
+             f"identified again, the same way, when a command reads it)"]
+    _output.emit(args, result, lines)
+    return 0

@@ -8,7 +8,9 @@
 * :mod:`~indicial.workflows.benchmark`: the full-history solver against the recursive
   engine (``indicial bench``);
 * :mod:`~indicial.workflows.studies`: an analysis over a parameter grid or Monte Carlo
-  samples, in a loop or on Dask.
+  samples, in a loop or on Dask;
+* :mod:`~indicial.workflows.table_fit`: a derivative table identified for a bridge case's
+  structure and written with it as a case (``indicial fit --section``).
 
 None of them imports :mod:`indicial.cli`; an error in what a user gave is a
 :class:`~indicial._support.errors.UserError`, a :class:`ValueError`.
@@ -44,6 +46,8 @@ _NAMES = {
     "draw_figures": "figures",
     "blas_comparison": "benchmark",
     "fit_exponent": "benchmark",
+    "identify_table": "table_fit",
+    "table_case_files": "table_fit",
 }
 
 __all__ = sorted(_NAMES)
