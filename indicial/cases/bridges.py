@@ -228,20 +228,27 @@ _AERO = ("flat-plate", "polimi", "quasi-steady", "table")
 
 
 def _resolve(name_or_path) -> Path:
+    return locate(name_or_path, shipped_bridge_cases(), BridgeCaseError,
+                  "bridge case", "shipped bridge case")
+
+
+def locate(name_or_path, shipped: dict, error, what: str, kind: str) -> Path:
+    """The file of ``name_or_path``: an existing file, else the shipped case of that name;
+    else ``error`` saying what was given (a folder: the ``.toml`` files in it) and what is
+    valid (``what``, ``kind``: how the message names the case and the shipped ones)."""
     path = Path(name_or_path)
     if path.is_file():
         return path
-    shipped = shipped_bridge_cases()
     if str(name_or_path) in shipped:
         return shipped[str(name_or_path)]
     if path.is_dir():
         inside = sorted(p.name for p in path.glob("*.toml"))
-        raise BridgeCaseError(
+        raise error(
             f"{str(name_or_path)!r} is a folder, not a case file: give the .toml file"
             + (f" (in it: {', '.join(inside)})" if inside else " (it holds no .toml file)"))
-    raise BridgeCaseError(
-        f"bridge case {str(name_or_path)!r} not found (give a path to a .toml file, or the "
-        f"name of a shipped bridge case: {', '.join(sorted(shipped))})")
+    raise error(
+        f"{what} {str(name_or_path)!r} not found (give a path to a .toml file, or the "
+        f"name of a {kind}: {', '.join(sorted(shipped))})")
 
 
 def read_bridge_case(name_or_path, *, pitch_inertia: bool | None = None,

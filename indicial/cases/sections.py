@@ -612,21 +612,9 @@ def resolve(case) -> Path:
     CaseError
         If ``case`` is neither an existing file nor a shipped case name.
     """
-    path = Path(case)
-    if path.is_file():
-        return path
-    shipped = shipped_cases()
-    if str(case) in shipped:
-        return shipped[str(case)]
-    if path.is_dir():
-        inside = sorted(p.name for p in path.glob("*.toml"))
-        raise CaseError(
-            f"{str(case)!r} is a folder, not a case file: give the .toml file"
-            + (f" (in it: {', '.join(inside)})" if inside else " (it holds no .toml file)"))
-    raise CaseError(
-        f"case file {str(case)!r} not found (give a path to a .toml file, or the name of a "
-        f"shipped case: {', '.join(sorted(shipped))})"
-    )
+    from .bridges import locate
+
+    return locate(case, shipped_cases(), CaseError, "case file", "shipped case")
 
 
 def read_case(case) -> Case:
