@@ -197,3 +197,26 @@ def test_a_section3_case_takes_a_derivative_table_of_all_18(tmp_path):
     table = read_bridge_case(tmp_path / "case.toml")
     assert table.measured_range == (5.0, 35.0) and set(table.aerodynamics.given) == set(ALL_NAMES)
     np.testing.assert_allclose(table.aerodynamics.values_all(grid), rows, atol=1e-12)
+
+
+def test_a_case_read_again_reuses_its_identification_until_its_file_changes(tmp_path):
+    """The identification is made once per process for one case file and settings
+    (seconds on a bridge); an edited file is identified anew."""
+    import shutil
+
+    from indicial.cases import buffeting as cb
+    from indicial.cases import read_buffeting_case, shipped_bridge_cases
+
+    src = shipped_bridge_cases()["iabse-1.1c"]
+    for f in src.parent.iterdir():
+        shutil.copy(f, tmp_path / f.name)
+    path = tmp_path / src.name
+    text = path.read_text().replace("speeds = [15.0, 30.0, 45.0, 60.0]", "speeds = [45.0]")
+    assert text != path.read_text()
+    path.write_text(text)
+    first = read_buffeting_case(path)
+    assert read_buffeting_case(path).identification is first.identification
+    path.write_text(text.replace("speeds = [45.0]", "speeds = [30.0]"))
+    again = read_buffeting_case(path)
+    assert again.identification is not first.identification and again.speeds == (30.0,)
+    assert len(cb._IDENTIFIED) <= 8

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import sys
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -76,7 +77,9 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
     flutter derivatives (:func:`indicial.cases.identified.identify_case`: candidates
     checked against p-k and against the spectral method on the derivatives at the
     ``[bridge.wind] speeds``, the fewest states among those that pass; its report is in
-    the notes, as ``indicial flutter`` prints it).
+    the notes, as ``indicial flutter`` prints it). The identification is made once per
+    process for one case (the contents of its files) and these settings, and reused when
+    the case is read again.
 
     Raises
     ------
@@ -104,7 +107,15 @@ def read_buffeting_case(name_or_path, *, admittance=None, turbulence: dict | Non
                     derivatives=case.aerodynamics)
     identification = None
     if case.load_model is None:
-        identification = _self_excited(case, buf, speeds, notes)
+        key = _identification_key(case, table, turb, admittance, gauss, subdivide, speeds)
+        identification = _IDENTIFIED.get(key) if key is not None else None
+        if identification is None:
+            identification = _self_excited(case, buf, speeds)
+            if key is not None:
+                if len(_IDENTIFIED) >= 8:  # the oldest goes
+                    del _IDENTIFIED[next(iter(_IDENTIFIED))]
+                _IDENTIFIED[key] = identification
+        notes.append(_identified_note(identification))
         buf = replace(buf, model=identification.model)
     return BuffetingCase(case.name, buf, tuple(notes), identification, speeds)
 
@@ -157,14 +168,39 @@ def _turbulence(case, wind: dict, overrides: dict | None, notes: list) -> Turbul
     return Turbulence(**{**wind, **(overrides or {})})
 
 
-def _self_excited(case, buffeting, speeds, notes: list):
+#: identifications made in this process, by :func:`_identification_key` (at most 8):
+#: reading one case again (a tutorial, a study, the test suite) costs seconds on a bridge
+_IDENTIFIED: dict = {}
+
+
+def _identification_key(case, table, turbulence, admittance, gauss, subdivide, speeds):
+    """What the identification depends on: the contents of the case file and of the files
+    it names (derivatives, mode shapes), the turbulence, the admittance, the span
+    discretisation and the speeds; None for a case without a file (never reused)."""
+    import hashlib
+
+    if case.path is None:
+        return None
+    folder = Path(case.path).parent
+    named = [table.get(part, {}).get("file") for part in ("aerodynamics", "modes")]
+    files = [Path(case.path)] + [folder / n for n in named if isinstance(n, str)]
+    digest = hashlib.sha256()
+    for f in files:
+        digest.update(f.read_bytes() if f.is_file() else b"")
+    return (digest.hexdigest(), repr(turbulence), repr(admittance), gauss, subdivide, speeds)
+
+
+def _self_excited(case, buffeting, speeds):
     """The load model identified from the case's derivatives for its speeds (its
-    :class:`~indicial.cases.identified.Identification`), its report in ``notes``."""
+    :class:`~indicial.cases.identified.Identification`)."""
     from .identified import identify_case
 
-    idf = identify_case(case.structure, case.aerodynamics, case.rho,
-                        measured_range=case.measured_range, buffeting=buffeting,
-                        speeds=speeds)
-    notes.append("Self-excited forces: the load model identified from the case's flutter "
-                 "derivatives (indicial.cases.identified), checked:\n" + idf.report())
-    return idf
+    return identify_case(case.structure, case.aerodynamics, case.rho,
+                         measured_range=case.measured_range, buffeting=buffeting,
+                         speeds=speeds)
+
+
+def _identified_note(idf) -> str:
+    """The identification's report, as a note of the case."""
+    return ("Self-excited forces: the load model identified from the case's flutter "
+            "derivatives (indicial.cases.identified), checked:\n" + idf.report())
