@@ -10,6 +10,7 @@ The Langenuen sweep is ``benchmarks/bench_identify.py``.
 from __future__ import annotations
 
 import functools
+import warnings
 
 import numpy as np
 import pytest
@@ -23,6 +24,7 @@ from indicial.identify.entries import fit_entries
 from indicial.identify.guarantees import check_model
 from indicial.identify.rational import fit_rational
 from indicial.identify.sensitivity import onset_sensitivity
+from indicial.identify.separable import FitWarning
 
 PK_11C = 72.21  # m/s, p-k on the SB derivatives (the case file's notes; published 72.3)
 
@@ -32,10 +34,23 @@ def case_11c():
     return read_bridge_case("iabse-1.1c")
 
 
+def warned(fit_function, *args, **kwargs):
+    """The fit, checked to warn FitWarning naming exactly its flags (once), or nothing
+    when it has none."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", FitWarning)
+        fit = fit_function(*args, **kwargs)
+    assert [w.message.flags for w in caught if w.category is FitWarning] == \
+        ([fit.flags] if fit.flags else [])
+    for name in fit.flags:
+        assert name in str(caught[0].message)
+    return fit
+
+
 @functools.cache
 def fit_11c(n_lags=2, guard=True):
     c = case_11c()
-    return fit_entries(c.aerodynamics, n_lags, U_red_range=(2.5, 35.0), guard=guard)
+    return warned(fit_entries, c.aerodynamics, n_lags, U_red_range=(2.5, 35.0), guard=guard)
 
 
 @functools.cache
@@ -58,7 +73,7 @@ def test_a_models_own_derivatives_are_fitted_back_with_its_rates():
     grid = np.geomspace(2.5, 35.0, 60)
     own = FlutterDerivatives.from_array(grid, model.derivative_values_all(grid),
                                         given=ALL_NAMES)
-    back = fit_entries(own, 1, decay_range=fit_11c(1).decay_range)
+    back = warned(fit_entries, own, 1, decay_range=fit_11c(1).decay_range)
     assert max(back.residual.values()) < 1e-8
     for label, rates in fit_11c(1).decay.items():
         np.testing.assert_allclose(back.decay[label], rates, rtol=1e-6)
@@ -67,7 +82,9 @@ def test_a_models_own_derivatives_are_fitted_back_with_its_rates():
 def test_every_rate_is_inside_its_range_by_construction():
     c = case_11c()
     lo, hi = 0.05, 0.8  # narrower than the data want: rates press against both bounds
-    fit = fit_entries(c.aerodynamics, 3, U_red_range=(5.0, 35.0), decay_range=(lo, hi))
+    with pytest.warns(FitWarning, match="on a bound") as record:
+        fit = fit_entries(c.aerodynamics, 3, U_red_range=(5.0, 35.0), decay_range=(lo, hi))
+    assert record[0].message.flags == fit.flags
     rates = np.concatenate(list(fit.decay.values()))
     assert rates.min() >= lo and rates.max() <= hi
     assert fit.at_bounds and all(fit.flags[k] == "on a bound" for k in fit.at_bounds)
@@ -100,7 +117,7 @@ def test_two_rates_per_entry_reproduce_pk_on_the_sb_data():
 def test_the_check_catches_the_three_lag_roger_fit_of_issue_18():
     # issue 18: fit_rational with 3 lags on SB, a positive real eigenvalue at every speed
     c = case_11c()
-    fit = fit_rational(c.aerodynamics, 3, U_red_range=(5.0, 35.0))
+    fit = warned(fit_rational, c.aerodynamics, 3, U_red_range=(5.0, 35.0))
     check = check_model(c.structure, fit.model, c.rho, reference=pk_11c())
     assert not check.passed and check.unstable_at is not None and check.unstable_at < 1.0
     assert "below the data's onset" in check.flags[0]
@@ -171,7 +188,7 @@ def test_weights_and_counts_are_checked():
     few = c.aerodynamics.at(np.array([5.0, 10.0, 20.0]))
     with pytest.raises(ValueError, match="too few data for entry"):
         fit_entries(few, 3)
-    one = fit_entries(few, {label: 1 for label in fit_11c().decay})
+    one = warned(fit_entries, few, {label: 1 for label in fit_11c().decay})
     assert all(b.size == 1 for b in one.decay.values())
 
 
@@ -220,3 +237,20 @@ def test_a_case_read_again_reuses_its_identification_until_its_file_changes(tmp_
     again = read_buffeting_case(path)
     assert again.identification is not first.identification and again.speeds == (30.0,)
     assert len(cb._IDENTIFIED) <= 8
+
+
+def test_a_flagged_direct_fit_warns_and_identify_case_collects_it_quietly():
+    # issue 18: a rate on a bound is a flag AND a FitWarning naming it; identify_case
+    # (1.1c: its per-entry candidates put rates on a bound) keeps them in the notes
+    c = case_11c()
+    grid = np.geomspace(5.0, 35.0, 12)
+    with pytest.warns(FitWarning, match=r"fit_rational: b1 on a bound") as record:
+        fit = fit_rational(c.aerodynamics.at(grid), 2, decay_range=(0.3, 3.0))
+    assert "b1" in fit.flags and record[0].message.flags == fit.flags
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # nothing may escape identify_case here
+        idf = identified.identify_case(c.structure, c.aerodynamics.at(grid), c.rho)
+    assert "b1 on a bound" in idf.selected.notes  # shared 2 rates, its lower rate
+    for cand in idf.candidates:
+        assert list(cand.notes) == [f"{k} {v}" for k, v in cand.fit.flags.items()]
+    assert "(fit: b1 on a bound" in idf.report()

@@ -20,6 +20,7 @@ import pytest
 from indicial import eigen_flutter, flutter_onset
 from indicial.cases.bridges import read_bridge_case
 from indicial.identify.rational import fit_rational
+from indicial.identify.separable import FitWarning
 
 
 @pytest.fixture(scope="module")
@@ -103,7 +104,9 @@ def test_iabse_2a_state_space_of_a_fitted_model(case_2a, pk_2a):
     space of the 12-mode bridge: its onset is within 1 % of the p-k on the data, and
     exactly the p-k of its own implied derivatives."""
     c = case_2a
-    fit = fit_rational(c.aerodynamics, 2, U_red_range=(1.3, 17.0))
+    with pytest.warns(FitWarning, match=r"fit_rational: b1 on a bound"):
+        fit = fit_rational(c.aerodynamics, 2, U_red_range=(1.3, 17.0))  # the lower rate
+    assert fit.flags == {"b1": "on a bound"}
     ss = flutter_onset(c.structure, fit.model, c.rho)
     assert ss.kind == "flutter" and ss.branch == "mode 9"
     assert ss.U == pytest.approx(pk_2a.U, rel=0.01)

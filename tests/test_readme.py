@@ -1,7 +1,10 @@
 """The README's Python examples run, and its Quick start holds the two set-up commands."""
 
 import re
+import warnings
 from pathlib import Path
+
+from indicial.identify.separable import FitWarning
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
@@ -11,8 +14,14 @@ def test_readme_python_blocks_run():
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     assert blocks
     namespace: dict = {}
-    for block in blocks:
-        exec(compile(block, str(README), "exec"), namespace)  # noqa: S102 - our own README
+    with warnings.catch_warnings(record=True) as caught:
+        # the fit's own flags warn (the 2a example's shared fit puts its lower rate on
+        # the bound: a FitWarning naming it); every other warning is still an error
+        warnings.simplefilter("always", FitWarning)
+        for block in blocks:
+            exec(compile(block, str(README), "exec"), namespace)  # noqa: S102 - our own README
+    for w in caught:
+        assert w.category is FitWarning and "on a bound" in str(w.message), w
 
 
 def test_quick_start_commands():

@@ -29,6 +29,7 @@
 
 # %%
 import os
+import warnings
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -38,6 +39,7 @@ import indicial
 from indicial.cases.bridges import read_bridge_case
 from indicial.plotting import plot_mode_shape
 from indicial.identify.rational import fit_rational
+from indicial.identify.separable import FitWarning
 from indicial.analysis.statespace import assemble
 
 QUICK = os.environ.get("INDICIAL_TUTORIAL_QUICK") == "1"
@@ -105,11 +107,16 @@ axes[0].figure.savefig(OUT / "critical-mode.png", dpi=120)
 # A deck known only by its derivatives gets a time-domain load model by fitting:
 # ``fit_rational`` fits all nine force/motion coefficients with two shared decay
 # rates (on the measured range V* = 1.3-17). On the bridge this is one LTI system:
-# 24 structural states plus lag states per (mode, rate).
+# 24 structural states plus lag states per (mode, rate). A rate on a bound of its
+# range is a flag of the fit and a ``FitWarning`` naming it: here the lower rate.
 
 # %%
-fit = fit_rational(case.aerodynamics, 2, U_red_range=(1.3, 17.0))
-print(fit)
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always", FitWarning)
+    fit = fit_rational(case.aerodynamics, 2, U_red_range=(1.3, 17.0))
+print(fit, "flags:", fit.flags)
+for w in caught:
+    print("warning:", w.message)
 n_states = assemble(bridge, fit.model, case.rho).n_states
 ss = indicial.flutter_onset(bridge, fit.model, case.rho, U_max=120.0, n_grid=N_GRID)
 print(f"{n_states} states:", ss.message)

@@ -74,7 +74,9 @@ class Candidate:
     flags : tuple of str
         Every failed check (the onset's, then the RMS'); empty: the candidate passes.
     notes : tuple of str
-        The fit's own flags (rates on a bound, a search that did not converge).
+        The fit's own flags (rates on a bound, a search that did not converge): the
+        :class:`~indicial.identify.separable.FitWarning` of the direct fit, collected
+        here instead of warned.
     """
 
     label: str
@@ -177,7 +179,7 @@ def identify_case(structure, derivatives, rho: float, *, measured_range=None,
         if kind == "shared":
             from ..identify.rational import fit_rational
 
-            fit = fit_rational(derivatives, lags, U_red_range=span)
+            fit, notes = _quietly(fit_rational, derivatives, lags, U_red_range=span)
             if speeds and buffeting.model.n_states == 0 and not buffeting.model.terms:
                 # the spectral grid (for the buffeting weights) clusters at a model's
                 # poles: the first candidate's, the former default model
@@ -188,15 +190,34 @@ def identify_case(structure, derivatives, rho: float, *, measured_range=None,
                                                buffeting, speeds)
             from ..identify.entries import fit_entries
 
-            fit = fit_entries(derivatives, lags, weights=weights, U_red_range=grid_range)
-        cand = _checked(label, fit, structure, rho, ref, buffeting, speeds, outside)
+            fit, notes = _quietly(fit_entries, derivatives, lags, weights=weights,
+                                  U_red_range=grid_range)
+        cand = _checked(label, fit, notes, structure, rho, ref, buffeting, speeds, outside)
         tried.append(cand)
         if cand.passed:
             break
     return _choose(tried, outside)
 
 
-def _checked(label, fit, structure, rho, ref, buffeting, speeds, outside) -> Candidate:
+def _quietly(fit_function, *args, **kwargs):
+    """``(fit, notes)``: the fit, its :class:`~indicial.identify.separable.FitWarning`
+    flags collected as notes (``"H4H1.b2 on a bound"``) instead of warned; any other
+    warning is passed on."""
+    from ..identify.separable import FitWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", FitWarning)
+        fit = fit_function(*args, **kwargs)
+    notes = []
+    for w in caught:
+        if issubclass(w.category, FitWarning):
+            notes += [f"{k} {v}" for k, v in w.message.flags.items()]
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return fit, tuple(notes)
+
+
+def _checked(label, fit, notes, structure, rho, ref, buffeting, speeds, outside) -> Candidate:
     """The candidate with its checks (onset and stability, then RMS where it is stable:
     the spectral method with the model against that with the derivatives, one grid)."""
     from ..identify.guarantees import check_model
@@ -215,9 +236,6 @@ def _checked(label, fit, structure, rho, ref, buffeting, speeds, outside) -> Can
             if errors[U] > tol:
                 flags.append(f"RMS {100 * errors[U]:.1f} % off the derivatives' at {U:g} m/s "
                              f"(more than {tol:.0%})")
-    notes = tuple(f"{k} {v}" for k, v in getattr(fit, "flags", {}).items())
-    if hasattr(fit, "converged") and not fit.converged and not notes:
-        notes = ("search did not converge",)
     return Candidate(label, fit, check, errors, tuple(flags), notes)
 
 

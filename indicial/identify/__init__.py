@@ -34,6 +34,7 @@ _NAMES = {
     "check_model": "guarantees",
     "stability_scan": "guarantees",
     "fit_entries": "entries",
+    "FitWarning": "separable",
 }
 
 __all__ = sorted(_NAMES)

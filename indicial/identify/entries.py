@@ -45,7 +45,7 @@ from ..aero.derivatives import ALL_NAMES
 from ..aero.loads import LoadModel
 from .rational import _ENTRIES, _check_data, _load_model, _motion, _scale
 from .separable import (_check_rate_range, _grid, _lag, _lstsq, _Projection, _rate_span,
-                        _search)
+                        _search, _warn_flags)
 
 #: Bounds of the guarded coefficients of the diagonal entries, as (index among the
 #: entry's fixed columns constant, ik, (ik)^2; lower; upper): the constant is the
@@ -211,6 +211,8 @@ def fit_entries(derivatives, n_lags=2, *, weights=None, decay_range=None,
     Returns
     -------
     EntryFit
+        Warns :class:`~indicial.identify.separable.FitWarning` naming each of its
+        :attr:`~EntryFit.flags` (rates on a bound, a search that did not converge).
 
     Raises
     ------
@@ -255,8 +257,10 @@ def fit_entries(derivatives, n_lags=2, *, weights=None, decay_range=None,
                       if t <= log_lo + _AT_BOUND or t >= log_hi - _AT_BOUND]
     model = _load_model(items, "per-entry fit")
     rms, residual = _misfit(model, vals, grid)
-    return EntryFit(model, decay, rms, residual, derivatives, converged, tuple(at_bounds),
-                    (lo, hi))
+    fit = EntryFit(model, decay, rms, residual, derivatives, converged, tuple(at_bounds),
+                   (lo, hi))
+    _warn_flags("fit_entries", fit.flags, (lo, hi))
+    return fit
 
 
 def _search_entry(p: _Entry, screen, log_lo, log_hi, n_starts, max_nfev):

@@ -40,7 +40,8 @@ from .._support import checks as _checks
 from ..aero.derivatives import ALL_NAMES, ExactDerivatives, FlutterDerivatives
 from ..aero.functions import IndicialFunction
 from ..aero.loads import LoadModel, LoadTerm
-from .separable import _check_rate_range, _lag, _minimise, _rate_span, _weight_map
+from .separable import (_check_rate_range, _lag, _minimise, _rate_span, _warn_flags,
+                        _weight_map)
 
 #: (force, motion) entries: the derivatives (real part, imaginary part) of each, the
 #: sign from Scanlan's lift (down) to the library's (up), and the load model's names.
@@ -74,6 +75,8 @@ class RationalFit:
         The data fitted.
     converged : bool
         Whether the search of the rates stopped on its tolerance.
+    decay_range : (float, float)
+        The bounds of the rates.
     """
 
     model: LoadModel
@@ -82,6 +85,19 @@ class RationalFit:
     residual: dict
     data: FlutterDerivatives
     converged: bool
+    decay_range: tuple = (0.0, np.inf)
+
+    @property
+    def flags(self) -> dict:
+        """The rates on a bound of :attr:`decay_range` (``"b1"``, in increasing order)
+        and a search that did not converge, each with the reason (as
+        :attr:`~indicial.identify.entries.EntryFit.flags`)."""
+        lo, hi = self.decay_range
+        out = {f"b{i}": "on a bound" for i, b in enumerate(self.decay, start=1)
+               if abs(np.log(b / lo)) <= _AT_BOUND or abs(np.log(b / hi)) <= _AT_BOUND}
+        if not self.converged:
+            out["search"] = "did not converge"
+        return out
 
     def __repr__(self) -> str:
         worst = max(self.residual.values()) if self.residual else 0.0
@@ -143,6 +159,8 @@ def _scale(v) -> float:
     return rms if rms > 0 else 1.0
 
 
+_AT_BOUND = 1e-6  # a rate this close to a bound (in log b) is on it
+
 #: Smallest ratio of two consecutive decay rates: nearly equal rates make cancelling
 #: pairs of huge amplitudes that fit the data and nothing else.
 _SPREAD = 1.5
@@ -179,6 +197,8 @@ def fit_rational(derivatives, n_lags: int = 2, *, weights=None, decay_range=None
     Returns
     -------
     RationalFit
+        Warns :class:`~indicial.identify.separable.FitWarning` naming each of its
+        :attr:`~RationalFit.flags` (rates on a bound, a search that did not converge).
 
     Raises
     ------
@@ -225,7 +245,9 @@ def fit_rational(derivatives, n_lags: int = 2, *, weights=None, decay_range=None
     coefs, _ = prob.solve(b)
     model = _build(prob, coefs, b)
     rms, residual = _rational_misfit(prob, model, grid)
-    return RationalFit(model, b, rms, residual, derivatives, converged)
+    fit = RationalFit(model, b, rms, residual, derivatives, converged, (lo, hi))
+    _warn_flags("fit_rational", fit.flags, (lo, hi))
+    return fit
 
 
 def _check_data(derivatives, weights, U_red_range):

@@ -38,6 +38,7 @@ doi:10.1137/0710036.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -58,6 +59,30 @@ _TOL_SEPARABLE = 1e-8  # ftol, xtol, gtol of the search over log b
 
 
 # ------------------------------------------------------------------ data and options
+
+
+class FitWarning(UserWarning):
+    """A fit left something undetermined: rates on a bound of their range, a search that
+    did not converge. :attr:`flags` maps each flagged rate (``"H4H1.b2"``, ``"b1"``) or
+    ``"search"`` to the reason; the fit's own ``flags`` hold the same."""
+
+    def __init__(self, message: str, flags: dict):
+        super().__init__(message)
+        self.flags = dict(flags)
+
+
+def _warn_flags(fit: str, flags: dict, decay_range, stacklevel: int = 3) -> None:
+    """Warn :class:`FitWarning` naming every flag of fit ``fit`` (nothing when none)."""
+    if not flags:
+        return
+    lo, hi = decay_range
+    items = ", ".join(f"{k} {v}" for k, v in flags.items())
+    warnings.warn(FitWarning(
+        f"{fit}: {items} (decay_range [{lo:.4g}, {hi:.4g}]; a rate on a bound is one the "
+        f"data want outside the range or do not determine: check the fit's derivatives "
+        f"and its state space, e.g. identify.guarantees.check_model)", flags),
+        stacklevel=stacklevel)
+
 
 
 def _check_derivatives(derivatives) -> FlutterDerivatives:
