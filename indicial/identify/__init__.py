@@ -11,7 +11,8 @@ the fits share), ``paper`` (:func:`fit_indicial`), ``general`` (:func:`fit_gener
 any load model on any structure, with the stability scan),
 ``sensitivity`` (:func:`onset_sensitivity`, :func:`flutter_weights`), ``selection``
 (:func:`compare_groups`), ``rational`` (:func:`fit_rational`), ``entries`` (:func:`fit_entries`: the
-rational form with each entry's own decay rates).
+rational form with each entry's own decay rates), ``minimum_state`` (:func:`fit_minimum_state`:
+Karpel's form, rank-one residues on shared rates).
 """
 
 from .._support.lazy import exports
@@ -35,6 +36,8 @@ _NAMES = {
     "stability_scan": "guarantees",
     "fit_entries": "entries",
     "FitWarning": "separable",
+    "MinimumStateFit": "minimum_state",
+    "fit_minimum_state": "minimum_state",
 }
 
 __all__ = sorted(_NAMES)
