@@ -32,11 +32,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._support import checks as _checks
 from ..aero.loads import LoadModel
-from .rational import (_AT_BOUND, _basis, _check_data, _load_model, _motion, _Problem,
-                       _rates, _rational_misfit)
-from .separable import _check_rate_range, _rate_span, _warn_flags
+from .rational import (_basis, _load_model, _motion, _Problem, _rates, _rational_misfit,
+                       _setup, _shared_flags)
+from .separable import _warn_flags
 
 _SWEEPS = 30  # alternations per evaluation of the rates
 _SWEEP_TOL = 1e-8  # relative change of the cost in the last sweep: converged
@@ -73,12 +72,7 @@ class MinimumStateFit:
     @property
     def flags(self) -> dict:
         """Rates on a bound (``"b1"``) and a search that did not converge."""
-        lo, hi = self.decay_range
-        out = {f"b{i}": "on a bound" for i, b in enumerate(self.decay, start=1)
-               if abs(np.log(b / lo)) <= _AT_BOUND or abs(np.log(b / hi)) <= _AT_BOUND}
-        if not self.converged:
-            out["search"] = "did not converge"
-        return out
+        return _shared_flags(self.decay, self.decay_range, self.converged)
 
 
 _ROW = {"drag": 0, "lift": 1, "moment": 2}
@@ -183,18 +177,8 @@ def fit_minimum_state(derivatives, n_lags: int = 2, *, weights=None, decay_range
     ValueError
         As :func:`~indicial.identify.rational.fit_rational`.
     """
-    n_lags = _checks.integer("n_lags", n_lags, minimum=0)
-    n_starts = _checks.integer("n_starts", n_starts, minimum=1)
-    max_nfev = _checks.integer("max_nfev", max_nfev, minimum=1)
-    derivatives, weights, grid = _check_data(derivatives, weights, U_red_range)
-    prob = _Problem(derivatives, weights, grid)
-    if not prob.entries:
-        raise ValueError("derivatives: every flutter derivative is zero: nothing to fit")
-    if 2 * grid.size <= 3 + n_lags:
-        raise ValueError(f"too few data: {grid.size} reduced velocities for n_lags = "
-                         f"{n_lags}; use fewer lags")
-    lo, hi = (_rate_span(float(prob.k.min()), float(prob.k.max())) if decay_range is None
-              else _check_rate_range("decay_range", decay_range))
+    n_lags, n_starts, max_nfev, derivatives, grid, prob, (lo, hi) = _setup(
+        derivatives, n_lags, weights, decay_range, U_red_range, n_starts, max_nfev)
     mp = _MinProblem(prob)
     if n_lags == 0:
         b, ok = np.zeros(0), True

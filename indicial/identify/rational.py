@@ -92,17 +92,23 @@ class RationalFit:
         """The rates on a bound of :attr:`decay_range` (``"b1"``, in increasing order)
         and a search that did not converge, each with the reason (as
         :attr:`~indicial.identify.entries.EntryFit.flags`)."""
-        lo, hi = self.decay_range
-        out = {f"b{i}": "on a bound" for i, b in enumerate(self.decay, start=1)
-               if abs(np.log(b / lo)) <= _AT_BOUND or abs(np.log(b / hi)) <= _AT_BOUND}
-        if not self.converged:
-            out["search"] = "did not converge"
-        return out
+        return _shared_flags(self.decay, self.decay_range, self.converged)
 
     def __repr__(self) -> str:
         worst = max(self.residual.values()) if self.residual else 0.0
         return (f"RationalFit(n_lags={self.decay.size}, decay={np.round(self.decay, 4).tolist()}, "
                 f"worst relative misfit={worst:.3g})")
+
+
+def _shared_flags(decay, decay_range, converged: bool) -> dict:
+    """Shared rates on a bound of ``decay_range`` (``"b1"``: within :data:`_AT_BOUND`
+    in log b) and a search that did not converge, each with the reason."""
+    lo, hi = decay_range
+    out = {f"b{i}": "on a bound" for i, b in enumerate(decay, start=1)
+           if abs(np.log(b / lo)) <= _AT_BOUND or abs(np.log(b / hi)) <= _AT_BOUND}
+    if not converged:
+        out["search"] = "did not converge"
+    return out
 
 
 def _basis(k, c, b):
@@ -217,6 +223,23 @@ def fit_rational(derivatives, n_lags: int = 2, *, weights=None, decay_range=None
     >>> bool(max(fit.residual.values()) < 1e-6)
     True
     """
+    n_lags, n_starts, max_nfev, derivatives, grid, prob, (lo, hi) = _setup(
+        derivatives, n_lags, weights, decay_range, U_red_range, n_starts, max_nfev)
+    if n_lags == 0:
+        b, converged = np.zeros(0), True
+    else:
+        b, converged = _rates(prob, n_lags, lo, hi, n_starts=n_starts, max_nfev=max_nfev)
+    coefs, _ = prob.solve(b)
+    model = _build(prob, coefs, b)
+    rms, residual = _rational_misfit(prob, model, grid)
+    fit = RationalFit(model, b, rms, residual, derivatives, converged, (lo, hi))
+    _warn_flags("fit_rational", fit.flags, (lo, hi))
+    return fit
+
+
+def _setup(derivatives, n_lags, weights, decay_range, U_red_range, n_starts, max_nfev):
+    """The checked options, data, grid, :class:`_Problem` and rate bounds of a
+    shared-rate fit (:func:`fit_rational`, the minimum-state fit), or a ValueError."""
     n_lags = _checks.integer("n_lags", n_lags, minimum=0)
     n_starts = _checks.integer("n_starts", n_starts, minimum=1)
     max_nfev = _checks.integer("max_nfev", max_nfev, minimum=1)
@@ -238,16 +261,7 @@ def fit_rational(derivatives, n_lags: int = 2, *, weights=None, decay_range=None
         lo, hi = _rate_span(float(k.min()), float(k.max()))
     else:
         lo, hi = _check_rate_range("decay_range", decay_range)
-    if n_lags == 0:
-        b, converged = np.zeros(0), True
-    else:
-        b, converged = _rates(prob, n_lags, lo, hi, n_starts=n_starts, max_nfev=max_nfev)
-    coefs, _ = prob.solve(b)
-    model = _build(prob, coefs, b)
-    rms, residual = _rational_misfit(prob, model, grid)
-    fit = RationalFit(model, b, rms, residual, derivatives, converged, (lo, hi))
-    _warn_flags("fit_rational", fit.flags, (lo, hi))
-    return fit
+    return n_lags, n_starts, max_nfev, derivatives, grid, prob, (lo, hi)
 
 
 def _check_data(derivatives, weights, U_red_range):
